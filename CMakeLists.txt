@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.22)
+project(offdyn VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+option(OFFDYN_BUILD_TESTS "Build the test suite" ON)
+option(OFFDYN_BUILD_BENCH "Build the benchmarks" ON)
+
+# Every dependency is a Debian package (scripts/install-deps.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(muparser REQUIRED)
+find_package(CLI11 REQUIRED)
+include(cmake/FindSuiteSparseParts.cmake)
+include(cmake/FindSundialsParts.cmake)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+add_subdirectory(engine)
+add_subdirectory(elements)
+add_subdirectory(modules)
+add_subdirectory(solvers)
+add_subdirectory(cli)
+add_subdirectory(examples/plugin)
+
+if(OFFDYN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OFFDYN_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,164 @@
+// offdyn: the command-line program. Thin: parses, dispatches, reports.
+// Exit codes: 0 success, 2 invalid scene or arguments, 3 analysis failed.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "cli/setup.hpp"
+#include "engine/plugin.hpp"
+#include "engine/runner.hpp"
+#include "engine/scene.hpp"
+
+using namespace offdyn;
+
+namespace {
+
+constexpr int kOk = 0, kInvalid = 2;
+
+struct Common {
+  std::string scene;
+  std::string case_name;
+  std::vector<std::string> plugins;
+  bool allow_plugins = false;
+};
+
+bool load_plugins(const std::vector<std::string>& paths, Registry& reg) {
+  for (const auto& p : paths) {
+    std::string err;
+    if (!load_plugin(p, reg, err)) {
+      std::cerr << "offdyn: " << err << '\n';
+      return false;
+    }
+  }
+  return true;
+}
+
+// Reads the scene and loads the plugins it needs (only if allowed).
+bool open_scene(const Common& c, Registry& reg, SceneFile& scene) {
+  Diagnostics diag;
+  if (!load_scene_file(c.scene, scene, diag)) {
+    std::cerr << diag.format(c.scene, scene.map);
+    return false;
+  }
+  const auto wanted = scene_plugins(scene.doc, scene.path.parent_path());
+  if (!wanted.empty() && !c.allow_plugins) {
+    for (const auto& p : wanted)
+      std::cerr << c.scene << ": error: /plugins: the scene asks to load plugin '" << p.string()
+                << "'; a scene never loads code by itself: pass --allow-plugins to allow it\n";
+    return false;
+  }
+  std::vector<std::string> paths;
+  for (const auto& p : wanted) paths.push_back(p.string());
+  return load_plugins(paths, reg);
+}
+
+std::unique_ptr<Model> prepare(const Common& c, const Registry& reg, const SceneFile& scene,
+                               const std::string& case_name, const Overrides& o) {
+  Diagnostics diag;
+  diag.set_case(case_name);
+  json doc;
+  std::unique_ptr<Model> model;
+  if (apply_case(scene.doc, case_name, doc, diag)) {
+    apply_overrides(doc, o, reg, diag);
+    if (diag.ok()) model = compile_scene(doc, reg, diag, scene.path.parent_path());
+  }
+  if (!diag.ok()) std::cerr << diag.format(c.scene, scene.map);
+  return diag.ok() ? std::move(model) : nullptr;
+}
+
+void add_common(CLI::App* cmd, Common& c) {
+  cmd->add_option("scene", c.scene, "scene file (JSON with comments)")->required();
+  cmd->add_option("--case", c.case_name, "case of the scene to use (a merge patch in 'cases')");
+  cmd->add_option("--plugin", c.plugins, "load element types from a shared library (repeatable)");
+  cmd->add_flag("--allow-plugins", c.allow_plugins, "allow the plugins the scene names to be loaded");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"offdyn: multibody dynamics with offshore modules"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "offdyn 0.1.0");
+
+  Common run_c, val_c;
+  std::string out_dir, solver;
+  double dt = 0, t_end = -1;
+  bool quiet = false, markdown = false, channels = false;
+  std::vector<std::string> list_plugins;
+
+  auto* run = app.add_subcommand("run", "run the analysis stages of a scene and write results");
+  add_common(run, run_c);
+  run->add_option("--out", out_dir, "output folder (default results/SCENE[-CASE])");
+  run->add_option("--solver", solver, "override the solver of the dynamic stages");
+  run->add_option("--dt", dt, "override the fixed time step")->check(CLI::PositiveNumber);
+  run->add_option("--t-end", t_end, "override the duration of the dynamic stages (0: statics only)")
+      ->check(CLI::NonNegativeNumber);
+  run->add_flag("--quiet,-q", quiet, "no progress report");
+
+  auto* validate = app.add_subcommand("validate", "check a scene and every case in it without running");
+  add_common(validate, val_c);
+  validate->add_flag("--channels", channels, "also list the output channels the scene offers");
+
+  auto* list = app.add_subcommand("list", "list the registered element types and their parameters");
+  list->add_flag("--markdown", markdown, "write the Markdown reference (docs/elements.md)");
+  list->add_option("--plugin", list_plugins, "also load element types from a shared library");
+  auto* schema = app.add_subcommand("schema", "print a JSON Schema of the scene format for editors");
+  schema->add_option("--plugin", list_plugins, "also load element types from a shared library");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kOk : kInvalid;
+  }
+
+  Registry reg;
+  register_builtin_types(reg);
+
+  if (*list || *schema) {
+    if (!load_plugins(list_plugins, reg)) return kInvalid;
+    if (*schema) std::cout << scene_schema(reg).dump(2) << '\n';
+    else std::cout << (markdown ? registry_markdown(reg) : registry_listing(reg));
+    return kOk;
+  }
+
+  if (*validate) {
+    if (!load_plugins(val_c.plugins, reg)) return kInvalid;
+    SceneFile scene;
+    if (!open_scene(val_c, reg, scene)) return kInvalid;
+    std::vector<std::string> cases = {val_c.case_name};
+    if (val_c.case_name.empty() && scene.doc.contains("cases") && scene.doc["cases"].is_object())
+      for (const auto& [k, v] : scene.doc["cases"].items()) cases.push_back(k);
+    bool ok = true;
+    for (const auto& c : cases) {
+      auto model = prepare(val_c, reg, scene, c, {});
+      ok = ok && model;
+      if (model && channels && c == cases.front())
+        for (const auto& ch : model->channels)
+          std::cout << ch.name << (ch.size == 3 ? " (x y z)" : "") << "  [" << ch.unit << "]\n";
+    }
+    if (ok)
+      std::cerr << "offdyn: " << val_c.scene << " is valid (" << cases.size()
+                << (cases.size() == 1 ? " configuration" : " configurations, base and cases") << ")\n";
+    return ok ? kOk : kInvalid;
+  }
+
+  // run
+  if (!load_plugins(run_c.plugins, reg)) return kInvalid;
+  SceneFile scene;
+  if (!open_scene(run_c, reg, scene)) return kInvalid;
+  Overrides o;
+  if (!solver.empty()) o.solver = solver;
+  if (dt > 0) o.dt = dt;
+  if (t_end >= 0) o.t_end = t_end;
+  auto model = prepare(run_c, reg, scene, run_c.case_name, o);
+  if (!model) return kInvalid;
+  RunOptions opt;
+  opt.quiet = quiet;
+  opt.scene_file = run_c.scene;
+  opt.case_name = run_c.case_name;
+  opt.out_dir = out_dir.empty() ? std::filesystem::path("results") /
+                                      (scene.path.stem().string() +
+                                       (run_c.case_name.empty() ? "" : "-" + run_c.case_name))
+                                : std::filesystem::path(out_dir);
+  return run_model(*model, opt);
+}

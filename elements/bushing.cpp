@@ -1,0 +1,105 @@
+// `bushing`: a 6-DOF spring-damping element (SDE) between two body frames at
+// a common point: the connecting element of the rigid finite element method.
+// Translation is measured in body1 axes; relative rotation is the rotation
+// vector of the relative quaternion from its initial value (exact for any
+// angle about one axis, linear coupling for small rotations).
+#include <cmath>
+
+#include "elements/elements.hpp"
+#include "engine/model_builder.hpp"
+
+namespace offdyn {
+namespace {
+
+double dead_band(double x, double g) { return x > g ? x - g : x < -g ? x + g : 0.0; }
+
+class Bushing : public ForceElement {
+ public:
+  PointRef p1, p2;  // attachment points on body1 and body2 (coincident at start)
+  Quat rel0 = Quat::Identity();  // initial q1^-1 q2
+  double k[6] = {}, c[6] = {}, gap[6] = {};
+
+  void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
+    const BodyKin& b1 = ctx.body(p1.body);
+    const BodyKin& b2 = ctx.body(p2.body);
+    const Vec3 x1 = ctx.position(p1), x2 = ctx.position(p2);
+    const Mat3 R1t = b1.R.transpose();
+    const Vec3 d = R1t * (x2 - x1);
+    const Vec3 w1 = R1t * b1.w;
+    const Vec3 ddot = R1t * (ctx.velocity(p2) - ctx.velocity(p1)) - w1.cross(d);
+    const Quat q1(b1.R), q2(b2.R);
+    const Vec3 theta = rotation_vector(q1.conjugate() * q2 * rel0.conjugate());
+    const Vec3 wrel = R1t * (b2.w - b1.w);
+    Vec3 F, M;  // on body2, body1 axes
+    for (int i = 0; i < 3; ++i) {
+      const double u = dead_band(d[i], gap[i]), a = dead_band(theta[i], gap[3 + i]);
+      F[i] = -k[i] * u - (u != 0 || gap[i] == 0 ? c[i] * ddot[i] : 0.0);
+      M[i] = -k[3 + i] * a - (a != 0 || gap[3 + i] == 0 ? c[3 + i] * wrel[i] : 0.0);
+    }
+    const Vec3 Fw = b1.R * F, Mw = b1.R * M;
+    apply_pair(ctx, loads, p2, Fw, x2, p1, x1);
+    loads.moment(p2.body, Mw);
+    loads.moment(p1.body, -Mw);
+    for (int i = 0; i < 3; ++i) {
+      out[i] = Fw[i];
+      out[3 + i] = Mw[i];
+      out[6 + i] = F[i];
+      out[9 + i] = d[i];
+      out[12 + i] = theta[i];
+    }
+  }
+  std::vector<ChannelSpec> channels() const override {
+    return {{"force", 3, "N", "force on body2, world"},
+            {"moment", 3, "N m", "moment on body2, world"},
+            {"force_local", 3, "N", "force on body2, body1 axes"},
+            {"displacement", 3, "m", "relative displacement, body1 axes"},
+            {"rotation", 3, "rad", "relative rotation vector, body1 axes"}};
+  }
+  std::vector<int> bodies() const override { return {p1.body, p2.body}; }
+};
+
+void build(const ParamReader& r, ModelBuilder& bld) {
+  auto e = std::make_unique<Bushing>();
+  e->name = r.str("name");
+  e->type = "bushing";
+  e->pointer = r.pointer();
+  const int b1 = bld.body(r.str("body1"), r.ptr("body1"));
+  const int b2 = bld.body(r.str("body2"), r.ptr("body2"));
+  if (b1 == b2) r.error("body2", "a bushing needs two different bodies", "\"" + r.str("body2") + "\"", "another body");
+  const BodyDef& B1 = bld.model().bodies[b1];
+  const BodyDef& B2 = bld.model().bodies[b2];
+  const Vec3 r1 = bld.initial_position({b1, Vec3::Zero()}), r2 = bld.initial_position({b2, Vec3::Zero()});
+  const Vec3 at = r.has("at") ? r.vec3("at") : r2;
+  const Mat3 R1 = B1.orientation.toRotationMatrix(), R2 = B2.orientation.toRotationMatrix();
+  e->p1 = {b1, R1.transpose() * (at - r1)};
+  e->p2 = {b2, R2.transpose() * (at - r2)};
+  e->rel0 = B1.orientation.conjugate() * B2.orientation;
+  const auto k = r.numbers("stiffness"), c = r.numbers("damping"), g = r.numbers("gap");
+  for (int i = 0; i < 6; ++i) {
+    e->k[i] = i < int(k.size()) ? k[i] : 0;
+    e->c[i] = i < int(c.size()) ? c[i] : 0;
+    e->gap[i] = i < int(g.size()) ? g[i] : 0;
+  }
+  bld.add_force(std::move(e));
+}
+
+}  // namespace
+
+void register_bushing(Registry& reg) {
+  TypeInfo t;
+  t.name = "bushing";
+  t.category = Category::Force;
+  t.summary = "6-DOF spring-damping element between two body frames (translations in body1 axes, rotation vector)";
+  t.params = {param("body1", PType::BodyName, "first body (its axes measure the deformation)").req(),
+              param("body2", PType::BodyName, "second body").req(),
+              param("at", PType::Vec3, "common point at the start, world; default: body2 origin").u("m"),
+              param("stiffness", PType::Numbers, "[kx, ky, kz, krx, kry, krz]").u("N/m, N m/rad").len({6}).ge(0).req(),
+              param("damping", PType::Numbers, "[cx, cy, cz, crx, cry, crz]").u("N s/m, N m s/rad").len({6}).ge(0)
+                  .def({0, 0, 0, 0, 0, 0}),
+              param("gap", PType::Numbers, "free play per axis (m, rad)").len({6}).ge(0).def({0, 0, 0, 0, 0, 0})};
+  t.outputs = Bushing().channels();
+  t.build = build;
+  reg.add(std::move(t));
+}
+
+}  // namespace offdyn

@@ -1,0 +1,18 @@
+#include "elements/elements.hpp"
+
+namespace offdyn {
+
+void register_elements(Registry& reg) {
+  register_rigid_body(reg);
+  register_point_mass(reg);
+  register_kinematic_body(reg);
+  register_spring_damper(reg);
+  register_rope(reg);
+  register_clearance(reg);
+  register_bushing(reg);
+  register_contact(reg);
+  register_external_load(reg);
+  register_shock_absorber(reg);
+}
+
+}  // namespace offdyn

@@ -1,0 +1,64 @@
+// Collected diagnostics: every problem in a scene is reported at once, each
+// with its JSON pointer, source line and column, what was found and what was
+// expected (Drake-style collection instead of throwing at the first error).
+#pragma once
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace offdyn {
+
+struct SourcePos {
+  int line = 0;    // 1-based; 0 = unknown
+  int column = 0;  // 1-based
+};
+
+// Maps JSON pointers ("/bodies/0/mass") to where their value starts in the text.
+class SourceMap {
+ public:
+  static SourceMap build(const std::string& text);
+  // Position of the pointer, else of its nearest ancestor that is known.
+  SourcePos find(const std::string& pointer) const;
+  // Position of exactly this pointer, or line 0.
+  SourcePos find_exact(const std::string& pointer) const;
+  bool empty() const { return positions_.empty(); }
+
+ private:
+  std::unordered_map<std::string, SourcePos> positions_;
+};
+
+struct Diagnostic {
+  std::string pointer;   // JSON pointer into the scene, "" for the whole file
+  std::string message;   // what is wrong
+  std::string found;     // the offending value, as written
+  std::string expected;  // what would be accepted
+  std::string case_name;  // set when the problem is in a case of the scene
+};
+
+class Diagnostics {
+ public:
+  void error(std::string pointer, std::string message, std::string found = {},
+             std::string expected = {});
+  void add(const Diagnostic& d) { items_.push_back(d); }
+  bool ok() const { return items_.empty(); }
+  std::size_t size() const { return items_.size(); }
+  const std::vector<Diagnostic>& items() const { return items_; }
+  // Case name put on every diagnostic added from now on ("" for the base scene).
+  void set_case(std::string name) { case_ = std::move(name); }
+
+  // "file:line:col: error: /bodies/0/mass: ... (found -5; expected a number > 0)".
+  // Pointers are looked up in `map`; for a case, first under /cases/NAME.
+  std::string format(const std::string& file, const SourceMap& map) const;
+
+ private:
+  std::vector<Diagnostic> items_;
+  std::string case_;
+};
+
+// Closest candidate by edit distance, or "" if none is plausibly meant.
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
+
+// JSON pointer escaping of one reference token (RFC 6901).
+std::string pointer_token(const std::string& key);
+
+}  // namespace offdyn

@@ -1,0 +1,73 @@
+// The force-element interface (after MBDyn/Chrono elements that load
+// residuals): an element reads the kinematics of the bodies it attaches to
+// and adds wrenches; it writes its output channels into a slot of the
+// workspace. Elements are immutable parts of the Model: apply() is const and
+// must not allocate.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "engine/body.hpp"
+
+namespace offdyn {
+
+struct ChannelSpec {
+  std::string quantity;  // "tension", "force", ...
+  int size = 1;          // 1 scalar, 3 vector
+  std::string unit;
+  std::string doc;
+};
+
+class EvalContext {
+ public:
+  EvalContext(double t, const BodyKin* kin) : t(t), kin_(kin) {}
+  const BodyKin& body(int i) const { return kin_[i]; }
+  Vec3 position(const PointRef& p) const { return kin_[p.body].r + kin_[p.body].R * p.local; }
+  Vec3 velocity(const PointRef& p) const {
+    const BodyKin& k = kin_[p.body];
+    return k.v + k.w.cross(k.R * p.local);
+  }
+  // Velocity of the material point of body `b` that is at world position x.
+  Vec3 velocity_at(int b, const Vec3& x) const {
+    const BodyKin& k = kin_[b];
+    return k.v + k.w.cross(x - k.r);
+  }
+  const double t;
+
+ private:
+  const BodyKin* kin_;
+};
+
+class Loads {
+ public:
+  explicit Loads(BodyLoad* loads) : loads_(loads) {}
+  // Force F (world) acting at world point x of body b.
+  void force_at(int b, const Vec3& F, const Vec3& x, const Vec3& body_origin) {
+    loads_[b].force += F;
+    loads_[b].moment += (x - body_origin).cross(F);
+  }
+  void moment(int b, const Vec3& M) { loads_[b].moment += M; }
+
+ private:
+  BodyLoad* loads_;
+};
+
+class ForceElement {
+ public:
+  virtual ~ForceElement() = default;
+  virtual void apply(const EvalContext& ctx, Loads& loads, double* out) const = 0;
+  // Output channels in the order apply() writes them into `out`.
+  virtual std::vector<ChannelSpec> channels() const = 0;
+  // Bodies whose state the element reads (sparsity for implicit solvers).
+  virtual std::vector<int> bodies() const = 0;
+
+  std::string name;
+  std::string type;
+  std::string pointer;
+};
+
+// Helper for elements: applies F at point p (of body p.body) and -F at q.
+void apply_pair(const EvalContext& ctx, Loads& loads, const PointRef& on, const Vec3& F_on,
+                const Vec3& x_on, const PointRef& other, const Vec3& x_other);
+
+}  // namespace offdyn

@@ -1,0 +1,43 @@
+// The interface every time integrator implements over the assembled System.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace offdyn {
+
+class System;
+
+struct SolverStats {
+  long steps = 0;
+  long rhs_evaluations = 0;
+  long rejected_steps = 0;
+  long jacobians = 0;
+  double wall_seconds = 0;
+};
+
+// Receives the state at each output time t0, t0 + dt_out, ..., t_end.
+class OutputSink {
+ public:
+  virtual ~OutputSink() = default;
+  virtual void sample(double t, const double* y) = 0;
+};
+
+struct IntegrationResult {
+  bool ok = true;
+  double t_stop = 0;
+  std::string message;  // why it stopped, when not ok
+};
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  virtual IntegrationResult integrate(System& sys, std::vector<double>& y, double t0,
+                                      double t_end, double dt_out, OutputSink& sink,
+                                      SolverStats& stats) = 0;
+  virtual std::string describe() const = 0;  // "rk4 dt=0.001"
+};
+
+// Output times t0 + k*dt_out up to and including t_end (no tiny last interval).
+std::vector<double> output_times(double t0, double t_end, double dt_out);
+
+}  // namespace offdyn

@@ -1,0 +1,59 @@
+// The compiled, immutable model (after MuJoCo's mjModel/mjData split: the
+// Model never changes during a run; State and Workspace hold what does).
+#pragma once
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/body.hpp"
+#include "engine/force_element.hpp"
+#include "engine/motion.hpp"
+
+namespace offdyn {
+
+class Integrator;
+
+// One output channel: a body quantity or a slot of an element's outputs.
+struct Channel {
+  enum class Source { BodyPosition, BodyVelocity, BodyAcceleration, BodyAngularVelocity,
+                      BodyEuler, Element };
+  std::string name;  // "hoist.tension", "load.position"
+  int size = 1;
+  std::string unit;
+  Source source = Source::Element;
+  int index = 0;     // body index, or offset into the element output buffer
+};
+
+struct Stage {
+  enum class Kind { Dynamic, Static } kind = Kind::Dynamic;
+  double t_end = 0;
+  std::string solver_type;
+  std::shared_ptr<Integrator> solver;
+  std::string pointer;
+};
+
+struct Model {
+  std::string name;
+  Vec3 gravity{0, 0, -9.81};
+  std::vector<BodyDef> bodies;  // index 0 is always ground
+  std::map<std::string, int> body_index;
+  std::vector<std::unique_ptr<Motion>> motions;
+  std::map<std::string, const Motion*> motion_by_name;
+  std::vector<std::unique_ptr<ForceElement>> forces;
+  std::vector<int> force_output_offset;  // into Workspace::outputs
+  int output_size = 0;
+  int state_size = 0;
+  std::vector<Channel> channels;  // every channel the model can output
+  std::vector<Stage> stages;
+  double output_dt = 0.01;
+  std::vector<std::string> output_channels;  // selected names; empty: all
+  double divergence_limit = 1e8;
+
+  const Channel* find_channel(const std::string& name) const;
+};
+
+// Column names of a channel: "x" for scalars, "x.x|y|z" for vectors, "x.0.." otherwise.
+std::vector<std::string> column_names(const Channel& c);
+
+}  // namespace offdyn

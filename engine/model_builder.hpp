@@ -1,0 +1,51 @@
+// What a factory sees while the scene is compiled: name resolution for
+// bodies, markers, points and motions, and where to put what it builds.
+#pragma once
+#include <filesystem>
+#include <optional>
+
+#include "engine/model.hpp"
+#include "engine/params.hpp"
+
+namespace offdyn {
+
+class ModelBuilder {
+ public:
+  ModelBuilder(Model& model, Diagnostics& diag, const Parameters& params,
+               std::filesystem::path base_dir)
+      : model_(model), diag_(diag), params_(params), base_dir_(std::move(base_dir)) {}
+
+  // Index of a body by name; reports a dangling name at `ptr` and returns 0 (ground).
+  int body(const std::string& name, const std::string& ptr);
+  // Resolves a point reference (see PType::Point); reports problems at `ptr`.
+  std::optional<PointRef> point(const json& v, const std::string& ptr);
+  std::optional<PointRef> point(const ParamReader& r, const std::string& key) {
+    return point(r.raw(key), r.ptr(key));
+  }
+  // A motion by name; `pose` says whether a 6-DOF motion is wanted.
+  const Motion* motion(const std::string& name, const std::string& ptr, bool pose);
+  // A number, "=expr", or the name of a scalar motion.
+  ScalarSource scalar(const json& v, const std::string& ptr);
+
+  // World position of a point at t = 0 (bodies already added).
+  Vec3 initial_position(const PointRef& p) const;
+
+  void add_body(BodyDef body);
+  void add_motion(const std::string& name, std::unique_ptr<Motion> m);
+  void add_force(std::unique_ptr<ForceElement> f);
+
+  Model& model() { return model_; }
+  Diagnostics& diag() { return diag_; }
+  const Parameters& parameters() const { return params_; }
+  // Relative file names in a scene are relative to the scene's folder.
+  std::filesystem::path resolve_file(const std::string& name) const;
+
+ private:
+  Model& model_;
+  Diagnostics& diag_;
+  const Parameters& params_;
+  std::filesystem::path base_dir_;
+  bool ground_declared_ = false;
+};
+
+}  // namespace offdyn

@@ -1,0 +1,221 @@
+#include "engine/runner.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/integrator.hpp"
+#include "engine/system.hpp"
+
+namespace offdyn {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// A bar on a terminal, a line per 10 % otherwise; silent for the first 2 s.
+class Progress {
+ public:
+  Progress(bool quiet, double t0, double t1) : quiet_(quiet), t0_(t0), t1_(t1), tty_(isatty(2)) {}
+  void update(double t) {
+    if (quiet_ || t1_ <= t0_) return;
+    const double wall = seconds_since(start_);
+    if (wall < 2.0) return;
+    const double f = std::clamp((t - t0_) / (t1_ - t0_), 0.0, 1.0);
+    if (tty_) {
+      if (wall - last_ < 0.2 && f < 1) return;
+      last_ = wall;
+      const int n = int(f * 40);
+      std::fprintf(stderr, "\r[%s%s] %5.1f%%  t = %.3f s  wall %.1f s", std::string(n, '#').c_str(),
+                   std::string(40 - n, ' ').c_str(), 100 * f, t, wall);
+      drawn_ = true;
+    } else {
+      const int decile = int(f * 10 + 1e-9);
+      if (decile <= last_decile_) return;
+      last_decile_ = decile;
+      std::fprintf(stderr, "progress %3d%%  t = %.3f s  wall %.1f s\n", decile * 10, t, wall);
+    }
+  }
+  void done() {
+    if (drawn_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool quiet_;
+  double t0_, t1_;
+  bool tty_;
+  Clock::time_point start_ = Clock::now();
+  double last_ = -1;
+  int last_decile_ = 0;
+  bool drawn_ = false;
+};
+
+struct ColumnStats {
+  double min = std::numeric_limits<double>::infinity();
+  double max = -std::numeric_limits<double>::infinity();
+  double sum = 0;
+  long n = 0;
+};
+
+class ResultWriter : public OutputSink {
+ public:
+  ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress)
+      : sys_(sys), progress_(progress) {
+    const Model& m = sys.model();
+    std::vector<std::string> wanted = m.output_channels;
+    for (const auto& c : m.channels) {
+      const auto cols = column_names(c);
+      bool any = wanted.empty();
+      std::vector<bool> mask(cols.size(), wanted.empty());
+      for (const auto& w : wanted) {
+        if (w == c.name) std::fill(mask.begin(), mask.end(), true), any = true;
+        for (std::size_t j = 0; j < cols.size(); ++j)
+          if (w == cols[j]) mask[j] = true, any = true;
+      }
+      if (!any) continue;
+      channels_.push_back(&c);
+      for (std::size_t j = 0; j < cols.size(); ++j) {
+        if (mask[j]) keep_.push_back(int(all_columns_)), names_.push_back(cols[j]);
+        ++all_columns_;
+      }
+    }
+    row_.assign(all_columns_, 0.0);
+    stats_.resize(names_.size());
+    csv_.open(dir / "timeseries.csv");
+    csv_ << "time";
+    for (const auto& n : names_) csv_ << ',' << n;
+    csv_ << '\n';
+    csv_ << std::setprecision(10);
+    last_flush_ = Clock::now();
+  }
+
+  void sample(double t, const double* y) override {
+    sys_.sample(t, y, channels_, row_.data());
+    csv_ << t;
+    for (std::size_t j = 0; j < keep_.size(); ++j) {
+      const double v = row_[keep_[j]];
+      csv_ << ',' << v;
+      ColumnStats& s = stats_[j];
+      if (std::isfinite(v)) s.min = std::min(s.min, v), s.max = std::max(s.max, v);
+      s.sum += v;
+      ++s.n;
+    }
+    csv_ << '\n';
+    ++rows_;
+    // Streamed: a crash or a killed run still leaves what was computed.
+    if (seconds_since(last_flush_) > 0.5) csv_.flush(), last_flush_ = Clock::now();
+    progress_.update(t);
+  }
+
+  void close() { csv_.flush(); }
+  bool good() const { return csv_.good(); }
+  long rows() const { return rows_; }
+
+  nlohmann::json channel_summary() const {
+    nlohmann::json out = nlohmann::json::object();
+    for (std::size_t j = 0; j < names_.size(); ++j) {
+      const ColumnStats& s = stats_[j];
+      if (s.n == 0) continue;
+      out[names_[j]] = {{"min", s.min}, {"max", s.max}, {"mean", s.sum / s.n}};
+    }
+    return out;
+  }
+
+ private:
+  System& sys_;
+  Progress& progress_;
+  std::vector<const Channel*> channels_;
+  std::vector<int> keep_;
+  std::vector<std::string> names_;
+  std::size_t all_columns_ = 0;
+  std::vector<double> row_;
+  std::vector<ColumnStats> stats_;
+  std::ofstream csv_;
+  Clock::time_point last_flush_;
+  long rows_ = 0;
+};
+
+}  // namespace
+
+int run_model(const Model& model, const RunOptions& opt) {
+  std::error_code ec;
+  std::filesystem::create_directories(opt.out_dir, ec);
+  if (ec) {
+    std::cerr << "offdyn: cannot create output folder '" << opt.out_dir.string()
+              << "': " << ec.message() << '\n';
+    return 2;
+  }
+  System sys(model);
+  std::vector<double> y = sys.initial_state();
+  double t = 0;
+  const double t_last = model.stages.empty() ? 0 : [&] {
+    double s = 0;
+    for (const auto& st : model.stages) s += st.t_end;
+    return s;
+  }();
+  Progress progress(opt.quiet, 0, t_last);
+  ResultWriter writer(sys, opt.out_dir, progress);
+  if (!writer.good()) {
+    std::cerr << "offdyn: cannot write to '" << opt.out_dir.string() << "'\n";
+    return 2;
+  }
+  nlohmann::json stages = nlohmann::json::array();
+  int code = 0;
+  std::string failure;
+  const auto wall0 = Clock::now();
+  for (const auto& st : model.stages) {
+    if (st.kind != Stage::Kind::Dynamic || st.t_end <= 0) continue;
+    SolverStats stats;
+    const auto t0 = Clock::now();
+    IntegrationResult r = st.solver->integrate(sys, y, t, t + st.t_end, model.output_dt, writer, stats);
+    stats.wall_seconds = seconds_since(t0);
+    stages.push_back({{"type", "dynamic"},
+                      {"solver", st.solver->describe()},
+                      {"t_start", t},
+                      {"t_end", r.ok ? t + st.t_end : r.t_stop},
+                      {"steps", stats.steps},
+                      {"rhs_evaluations", stats.rhs_evaluations},
+                      {"rejected_steps", stats.rejected_steps},
+                      {"jacobians", stats.jacobians},
+                      {"wall_seconds", stats.wall_seconds},
+                      {"ok", r.ok}});
+    if (!r.ok) {
+      failure = r.message;
+      code = 3;
+      break;
+    }
+    t += st.t_end;
+  }
+  writer.close();
+  progress.done();
+  nlohmann::json summary = {{"scene", opt.scene_file},
+                            {"case", opt.case_name},
+                            {"status", code == 0 ? "ok" : "failed"},
+                            {"stages", stages},
+                            {"rows", writer.rows()},
+                            {"wall_seconds", seconds_since(wall0)},
+                            {"channels", writer.channel_summary()}};
+  if (code != 0) summary["error"] = failure;
+  std::ofstream(opt.out_dir / "summary.json") << summary.dump(2) << '\n';
+  if (code != 0) {
+    std::cerr << "offdyn: analysis failed: " << failure << "\n"
+              << "offdyn: results up to the failure are in " << opt.out_dir.string() << "/\n";
+  } else if (!opt.quiet) {
+    std::cerr << "offdyn: wrote " << writer.rows() << " rows to "
+              << (opt.out_dir / "timeseries.csv").string() << " and summary.json\n";
+  }
+  return code;
+}
+
+}  // namespace offdyn

@@ -1,0 +1,348 @@
+#include "engine/scene.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "engine/integrator.hpp"
+#include "engine/model_builder.hpp"
+
+namespace offdyn {
+namespace {
+
+const std::vector<ParamSpec>& analysis_fields() {
+  static const std::vector<ParamSpec> f = {
+      param("type", PType::Choice, "kind of stage").one_of({"dynamic", "static"}).req(),
+      param("t_end", PType::Number, "end time of a dynamic stage").u("s").ge(0).def(10.0),
+      param("solver", PType::Object, "time integrator: {\"type\": NAME, settings...}; default dopri5"),
+      param("tolerance", PType::Number, "residual tolerance of a static stage").gt(0).def(1e-6)};
+  return f;
+}
+
+const std::vector<ParamSpec>& top_level_specs() {
+  static const std::vector<ParamSpec> s = {
+      param("format", PType::String, "format version: \"offdyn/1\"").def("offdyn/1"),
+      param("name", PType::String, "short identifier of the scene"),
+      param("description", PType::String, "free text"),
+      param("parameters", PType::Any, "named numbers and \"=expressions\" usable anywhere a number goes"),
+      param("plugins", PType::StringList, "shared libraries with element types (loaded only with --allow-plugins)"),
+      param("gravity", PType::Vec3, "gravitational acceleration, world axes").u("m/s^2").def({0, 0, -9.81}),
+      param("environment", PType::Object, "sea, current, waves, seabed and wind (not in this version)").with({}),
+      param("motions", PType::Object, "named prescribed time functions"),
+      param("bodies", PType::Any, "array of bodies"),
+      param("assemblies", PType::Any, "array of assemblies (lines)"),
+      param("joints", PType::Any, "array of joints and drivers"),
+      param("forces", PType::Any, "array of force elements"),
+      param("analysis", PType::ObjectList, "stages run in order").with(analysis_fields()),
+      param("output", PType::Object, "what is written").with({
+          param("dt", PType::Number, "output interval").u("s").gt(0).def(0.01),
+          param("channels", PType::StringList, "channel or column names; default: every channel"),
+          param("divergence_limit", PType::Number,
+                "a state component beyond this magnitude stops the run as diverged").gt(0).def(1e8)}),
+      param("cases", PType::Object, "case name -> JSON merge patch (RFC 7386) of this scene"),
+  };
+  return s;
+}
+
+std::string name_of(const json& item) {
+  return item.is_object() && item.contains("name") && item["name"].is_string()
+             ? item["name"].get<std::string>()
+             : std::string();
+}
+
+// Dispatches one scene item to its type's factory through the registry.
+void build_item(const Registry& reg, Category cat, const json& item, const std::string& ptr,
+                const std::string& display, ModelBuilder& b) {
+  Diagnostics& diag = b.diag();
+  if (!item.is_object()) {
+    diag.error(ptr, std::string("a ") + category_name(cat) + " must be an object",
+               short_dump(item), "{\"type\": ..., ...}");
+    return;
+  }
+  if (!item.contains("type") || !item["type"].is_string()) {
+    diag.error(ptr, std::string("a ") + category_name(cat) + " needs a \"type\"",
+               item.contains("type") ? short_dump(item["type"]) : "", "a type name (see offdyn list)");
+    return;
+  }
+  const std::string type = item["type"].get<std::string>();
+  const TypeInfo* t = reg.find(cat, type);
+  if (!t) {
+    const auto names = reg.names(cat);
+    const std::string g = did_you_mean(type, names);
+    std::string expected;
+    if (!g.empty()) expected = "did you mean '" + g + "'?";
+    else if (names.empty()) expected = std::string("none: this version has no ") + category_name(cat) + " types";
+    else {
+      expected = "one of:";
+      for (const auto& n : names) expected += " " + n;
+    }
+    diag.error(ptr + "/type", std::string("unknown ") + category_name(cat) + " type '" + type + "'",
+               "\"" + type + "\"", expected);
+    return;
+  }
+  const auto specs = scene_params(*t);
+  ParamReader r(item, ptr, specs, b.parameters(), diag, type + " '" + display + "'");
+  t->build(r, b);
+}
+
+void build_section(const Registry& reg, Category cat, const json& scene, ModelBuilder& b) {
+  const std::string key = category_section(cat);
+  if (!scene.contains(key)) return;
+  const json& arr = scene[key];
+  if (!arr.is_array()) {
+    b.diag().error("/" + key, key + " must be an array", short_dump(arr), "[ {...}, ... ]");
+    return;
+  }
+  for (std::size_t i = 0; i < arr.size(); ++i)
+    build_item(reg, cat, arr[i], "/" + key + "/" + std::to_string(i), name_of(arr[i]), b);
+}
+
+void add_body_channels(Model& m) {
+  for (std::size_t i = 1; i < m.bodies.size(); ++i) {
+    const BodyDef& b = m.bodies[i];
+    if (b.kind == BodyKind::Ground) continue;
+    using S = Channel::Source;
+    m.channels.push_back({b.name + ".position", 3, "m", S::BodyPosition, int(i)});
+    m.channels.push_back({b.name + ".velocity", 3, "m/s", S::BodyVelocity, int(i)});
+    m.channels.push_back({b.name + ".acceleration", 3, "m/s^2", S::BodyAcceleration, int(i)});
+    m.channels.push_back({b.name + ".angular_velocity", 3, "rad/s", S::BodyAngularVelocity, int(i)});
+    m.channels.push_back({b.name + ".euler_zyx", 3, "rad", S::BodyEuler, int(i)});
+  }
+}
+
+void layout(Model& m, Diagnostics& diag) {
+  m.state_size = 0;
+  for (auto& b : m.bodies) {
+    b.state_offset = b.dynamic() ? m.state_size : -1;
+    m.state_size += b.state_size();
+  }
+  add_body_channels(m);
+  m.output_size = 0;
+  for (const auto& f : m.forces) {
+    m.force_output_offset.push_back(m.output_size);
+    for (const auto& c : f->channels()) {
+      m.channels.push_back({f->name + "." + c.quantity, c.size, c.unit, Channel::Source::Element,
+                            m.output_size});
+      m.output_size += c.size;
+    }
+  }
+  std::map<std::string, int> seen;
+  for (const auto& c : m.channels)
+    if (seen[c.name]++ == 1)
+      diag.error("", "two elements give a channel named '" + c.name + "'", c.name,
+                 "different names for the body and the force element");
+}
+
+}  // namespace
+
+bool load_scene_file(const std::filesystem::path& path, SceneFile& scene, Diagnostics& diag) {
+  scene.path = path;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    diag.error("", "cannot open scene file '" + path.string() + "'");
+    return false;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  scene.text = ss.str();
+  try {
+    scene.doc = json::parse(scene.text, nullptr, true, /*ignore_comments=*/true);
+  } catch (const json::parse_error& e) {
+    // nlohmann's message already says "at line L, column C".
+    std::string msg = e.what();
+    if (auto p = msg.find("syntax error"); p != std::string::npos) msg = msg.substr(p);
+    diag.error("", "not valid JSON: " + msg);
+    return false;
+  }
+  if (!scene.doc.is_object()) {
+    diag.error("", "a scene must be a JSON object", short_dump(scene.doc), "{ \"format\": \"offdyn/1\", ... }");
+    return false;
+  }
+  scene.map = SourceMap::build(scene.text);
+  return true;
+}
+
+bool apply_case(const json& scene, const std::string& name, json& out, Diagnostics& diag) {
+  out = scene;
+  if (name.empty()) return true;
+  std::vector<std::string> names;
+  if (scene.contains("cases") && scene["cases"].is_object())
+    for (const auto& [k, v] : scene["cases"].items()) names.push_back(k);
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    const std::string g = did_you_mean(name, names);
+    diag.error("/cases", "no case named '" + name + "'", name,
+               g.empty() ? (names.empty() ? "the scene defines no cases" : "one of the scene's cases")
+                         : "did you mean '" + g + "'?");
+    return false;
+  }
+  const json& patch = scene["cases"][name];
+  if (!patch.is_object()) {
+    diag.error("/cases/" + pointer_token(name), "a case must be a merge-patch object",
+               short_dump(patch), "{ ... }");
+    return false;
+  }
+  out.merge_patch(patch);
+  out.erase("cases");  // a case does not carry the other cases along
+  if (scene.contains("cases")) out["cases"] = scene["cases"];
+  return true;
+}
+
+void apply_overrides(json& scene, const Overrides& o, const Registry& reg, Diagnostics& diag) {
+  if (!o.solver && !o.dt && !o.t_end) return;
+  if (!scene.contains("analysis") || !scene["analysis"].is_array())
+    scene["analysis"] = json::array({{{"type", "dynamic"}}});
+  for (auto& stage : scene["analysis"]) {
+    if (!stage.is_object() || stage.value("type", "") != "dynamic") continue;
+    if (o.t_end) stage["t_end"] = *o.t_end;
+    json solver = stage.contains("solver") && stage["solver"].is_object() ? stage["solver"] : json::object();
+    if (o.solver) {
+      const TypeInfo* t = reg.find(Category::Solver, *o.solver);
+      if (!t) {
+        const std::string g = did_you_mean(*o.solver, reg.names(Category::Solver));
+        diag.error("", "--solver: unknown solver '" + *o.solver + "'", *o.solver,
+                   g.empty() ? "a solver listed by offdyn list" : "did you mean '" + g + "'?");
+        return;
+      }
+      json kept = {{"type", *o.solver}};  // keep only the settings the new solver knows
+      for (const auto& p : t->params)
+        if (solver.contains(p.name)) kept[p.name] = solver[p.name];
+      solver = kept;
+    }
+    if (o.dt) {
+      const std::string type = solver.value("type", "dopri5");
+      const TypeInfo* t = reg.find(Category::Solver, type);
+      bool takes_dt = false;
+      if (t)
+        for (const auto& p : t->params) takes_dt |= p.name == "dt";
+      if (!takes_dt) {
+        diag.error("", "--dt: solver '" + type + "' has no fixed step", std::to_string(*o.dt),
+                   "a fixed-step solver (rk4)");
+        return;
+      }
+      solver["dt"] = *o.dt;
+    }
+    if (!solver.empty()) stage["solver"] = solver;
+  }
+}
+
+std::vector<std::filesystem::path> scene_plugins(const json& scene, const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> out;
+  if (scene.contains("plugins") && scene["plugins"].is_array())
+    for (const auto& p : scene["plugins"])
+      if (p.is_string()) {
+        std::filesystem::path f(p.get<std::string>());
+        out.push_back(f.is_absolute() ? f : dir / f);
+      }
+  return out;
+}
+
+std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Diagnostics& diag,
+                                     const std::filesystem::path& base_dir) {
+  auto model = std::make_unique<Model>();
+  Parameters params;
+  params.load(scene.contains("parameters") ? scene["parameters"] : json(), "/parameters", diag);
+  ParamReader top(scene, "", top_level_specs(), params, diag, "the scene");
+  if (top.has("format") && top.str("format") != "offdyn/1")
+    diag.error("/format", "unsupported format", short_dump(scene["format"]), "\"offdyn/1\"");
+  model->name = top.str("name");
+  model->gravity = top.vec3("gravity");
+
+  ModelBuilder b(*model, diag, params, base_dir);
+  BodyDef ground;
+  ground.name = "ground";
+  ground.type = "ground";
+  b.add_body(ground);
+
+  if (scene.contains("motions") && scene["motions"].is_object())
+    for (const auto& [name, m] : scene["motions"].items())
+      build_item(reg, Category::Motion, m, "/motions/" + pointer_token(name), name, b);
+  // Motions are registered by the factories under the key they were given.
+  build_section(reg, Category::Body, scene, b);
+  build_section(reg, Category::Assembly, scene, b);
+  build_section(reg, Category::Joint, scene, b);
+  build_section(reg, Category::Force, scene, b);
+
+  // Analysis stages; without any, one dynamic stage with the defaults.
+  json stages = top.has("analysis") ? top.raw("analysis") : json::array({{{"type", "dynamic"}}});
+  const auto readers = top.has("analysis") ? top.items("analysis") : std::vector<ParamReader>{};
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const std::string ptr = "/analysis/" + std::to_string(i);
+    const json& st = stages[i];
+    if (!st.is_object()) continue;
+    Stage stage;
+    stage.pointer = ptr;
+    const std::string kind = st.value("type", "dynamic");
+    if (kind == "static") {
+      diag.error(ptr + "/type", "static analysis is not available in this version", "\"static\"",
+                 "\"dynamic\"");
+      continue;
+    }
+    double t_end = 10.0;
+    if (i < readers.size()) t_end = readers[i].number("t_end");
+    stage.t_end = t_end;
+    const json solver = st.contains("solver") ? st["solver"] : json{{"type", "dopri5"}};
+    const std::string sptr = st.contains("solver") ? ptr + "/solver" : ptr;
+    if (!solver.is_object()) continue;  // reported by the reader
+    const std::string type = solver.value("type", "dopri5");
+    const TypeInfo* t = reg.find(Category::Solver, type);
+    if (!t) {
+      const std::string g = did_you_mean(type, reg.names(Category::Solver));
+      diag.error(sptr + "/type", "unknown solver '" + type + "'", "\"" + type + "\"",
+                 g.empty() ? "a solver listed by offdyn list" : "did you mean '" + g + "'?");
+      continue;
+    }
+    json with_type = solver;
+    with_type["type"] = type;
+    const auto specs = scene_params(*t);
+    ParamReader sr(with_type, sptr, specs, params, diag, "solver " + type);
+    stage.solver_type = type;
+    stage.solver = t->make_solver(sr);
+    model->stages.push_back(std::move(stage));
+  }
+
+  const ParamReader out = top.sub("output");
+  model->output_dt = out.has("dt") ? out.number("dt") : 0.01;
+  model->divergence_limit = out.has("divergence_limit") ? out.number("divergence_limit") : 1e8;
+  layout(*model, diag);
+  if (out.has("channels") && out.raw("channels").is_array()) {
+    std::vector<std::string> known;
+    for (const auto& c : model->channels)
+      for (const auto& col : column_names(c)) known.push_back(col);
+    for (const auto& c : model->channels) known.push_back(c.name);
+    const json& chans = out.raw("channels");
+    for (std::size_t i = 0; i < chans.size(); ++i) {
+      if (!chans[i].is_string()) continue;
+      const std::string name = chans[i].get<std::string>();
+      if (std::find(known.begin(), known.end(), name) == known.end()) {
+        const std::string g = did_you_mean(name, known);
+        diag.error("/output/channels/" + std::to_string(i), "no channel named '" + name + "'",
+                   "\"" + name + "\"", g.empty() ? "a channel listed by offdyn validate --channels"
+                                                 : "did you mean '" + g + "'?");
+      }
+      model->output_channels.push_back(name);
+    }
+  }
+  if (!diag.ok()) return nullptr;
+  return model;
+}
+
+json scene_schema(const Registry& reg) {
+  json defs = registry_schema(reg);
+  json props = json::object();
+  for (const auto& p : top_level_specs()) props[p.name] = {{"description", p.doc}};
+  props["bodies"] = {{"type", "array"}, {"items", {{"$ref", "#/$defs/body"}}}};
+  props["forces"] = {{"type", "array"}, {"items", {{"$ref", "#/$defs/force"}}}};
+  props["joints"] = {{"type", "array"}, {"items", {{"$ref", "#/$defs/joint"}}}};
+  props["assemblies"] = {{"type", "array"}, {"items", {{"$ref", "#/$defs/assembly"}}}};
+  props["motions"] = {{"type", "object"}, {"additionalProperties", {{"$ref", "#/$defs/motion"}}}};
+  props["gravity"]["type"] = "array";
+  props["cases"]["type"] = "object";
+  props["parameters"]["type"] = "object";
+  return {{"$schema", "https://json-schema.org/draft/2020-12/schema"},
+          {"title", "offdyn scene (offdyn/1)"},
+          {"type", "object"},
+          {"properties", props},
+          {"additionalProperties", false},
+          {"$defs", defs}};
+}
+
+}  // namespace offdyn

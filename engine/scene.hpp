@@ -1,0 +1,45 @@
+// Reading a scene file, applying a case, and compiling it into a Model.
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "engine/diagnostics.hpp"
+#include "engine/model.hpp"
+#include "engine/registry.hpp"
+
+namespace offdyn {
+
+struct SceneFile {
+  std::filesystem::path path;
+  std::string text;
+  json doc;
+  SourceMap map;
+};
+
+// Reads and parses (comments allowed). Problems go to `diag`; never throws.
+bool load_scene_file(const std::filesystem::path& path, SceneFile& scene, Diagnostics& diag);
+
+// The scene with case `name` merged in (RFC 7386); "" means the base scene.
+bool apply_case(const json& scene, const std::string& name, json& out, Diagnostics& diag);
+
+// Command-line overrides of the dynamic stages (--solver, --dt, --t-end).
+struct Overrides {
+  std::optional<std::string> solver;
+  std::optional<double> dt;
+  std::optional<double> t_end;
+};
+void apply_overrides(json& scene, const Overrides& o, const Registry& reg, Diagnostics& diag);
+
+// Plugin paths a scene asks for (resolved against its folder).
+std::vector<std::filesystem::path> scene_plugins(const json& scene, const std::filesystem::path& dir);
+
+// Compiles a (case-merged) scene. Returns null when diag has errors.
+std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Diagnostics& diag,
+                                     const std::filesystem::path& base_dir);
+
+// JSON Schema of the whole scene format, from the registry.
+json scene_schema(const Registry& reg);
+
+}  // namespace offdyn

@@ -1,0 +1,15 @@
+// Registration of the time integrators.
+#pragma once
+#include "engine/registry.hpp"
+
+namespace offdyn {
+
+void register_rk4(Registry& reg);
+void register_dopri5(Registry& reg);
+
+inline void register_solvers(Registry& reg) {
+  register_rk4(reg);
+  register_dopri5(reg);
+}
+
+}  // namespace offdyn
