@@ -100,7 +100,10 @@ void build(const ParamReader& r, ModelBuilder& bld) {
     for (std::size_t i = 0; i < nseg; ++i)
       e->length += e->parts[i] * (bld.initial_position(e->path[i + 1]) - bld.initial_position(e->path[i])).norm();
   }
-  if (!(e->length > 0)) r.error("length", "rope length must be positive", std::to_string(e->length), "> 0");
+  if (!(e->length > 0))
+    r.error(r.has("length") ? "length" : "path",
+            r.has("length") ? "rope length must be positive" : "the initial path has zero length; give 'length'",
+            std::to_string(e->length), "> 0");
   if (r.has("payout")) e->payout = bld.motion(r.str("payout"), r.ptr("payout"), false);
   bld.add_force(std::move(e));
 }

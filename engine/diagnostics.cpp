@@ -11,23 +11,33 @@ void Diagnostics::error(std::string pointer, std::string message, std::string fo
                     std::move(expected), case_});
 }
 
+void Diagnostics::error_at(SourcePos pos, std::string message) {
+  Diagnostic d;
+  d.message = std::move(message);
+  d.pos = pos;
+  d.case_name = case_;
+  items_.push_back(std::move(d));
+}
+
 std::string Diagnostics::format(const std::string& file, const SourceMap& map) const {
   std::ostringstream out;
   for (const auto& d : items_) {
-    SourcePos pos;
-    if (!d.case_name.empty())
+    SourcePos pos = d.pos;
+    if (pos.line == 0 && !d.case_name.empty())
       pos = map.find_exact("/cases/" + pointer_token(d.case_name) + d.pointer);
     if (pos.line == 0) pos = map.find(d.pointer);
     out << file;
     if (pos.line > 0) out << ':' << pos.line << ':' << pos.column;
     out << ": error: ";
     if (!d.case_name.empty()) out << "[case " << d.case_name << "] ";
-    out << (d.pointer.empty() ? "(scene)" : d.pointer) << ": " << d.message;
+    if (!d.pointer.empty()) out << d.pointer << ": ";
+    out << d.message;
     if (!d.found.empty() || !d.expected.empty()) {
       out << " (";
       if (!d.found.empty()) out << "found " << d.found;
       if (!d.found.empty() && !d.expected.empty()) out << "; ";
-      if (!d.expected.empty()) out << "expected " << d.expected;
+      const bool hint = d.expected.rfind("did you mean", 0) == 0;
+      if (!d.expected.empty()) out << (hint ? "" : "expected ") << d.expected;
       out << ')';
     }
     out << '\n';

@@ -33,6 +33,7 @@ struct Diagnostic {
   std::string found;     // the offending value, as written
   std::string expected;  // what would be accepted
   std::string case_name;  // set when the problem is in a case of the scene
+  SourcePos pos;          // explicit position (syntax errors); else looked up by pointer
 };
 
 class Diagnostics {
@@ -40,6 +41,8 @@ class Diagnostics {
   void error(std::string pointer, std::string message, std::string found = {},
              std::string expected = {});
   void add(const Diagnostic& d) { items_.push_back(d); }
+  // An error at a known position in the text (a JSON syntax error).
+  void error_at(SourcePos pos, std::string message);
   bool ok() const { return items_.empty(); }
   std::size_t size() const { return items_.size(); }
   const std::vector<Diagnostic>& items() const { return items_; }

@@ -10,7 +10,12 @@ std::vector<std::string> keys_of(const auto& map) {
 }
 std::string suggestion(const std::string& word, const std::vector<std::string>& names) {
   const std::string g = did_you_mean(word, names);
-  return g.empty() ? "a defined name" : "did you mean '" + g + "'?";
+  if (!g.empty()) return "did you mean '" + g + "'?";
+  if (names.empty()) return "a defined name (there are none)";
+  if (names.size() > 12) return "a defined name";
+  std::string all = "one of:";
+  for (const auto& n : names) all += " " + n;
+  return all;
 }
 }  // namespace
 

@@ -111,7 +111,9 @@ ParamReader::ParamReader(const json& obj, std::string pointer, const std::vector
       diag_->error(ptr(key), "unknown key '" + key + "' in " + what_, "", expected);
     } else if (!check_value(*s, v, ptr(key))) {
       valid_ = false;
-      bad_keys_.push_back(key);
+      // A nested object with a bad field stays readable: its own reader
+      // hands out defaults for the bad fields.
+      if (s->type != PType::Object && s->type != PType::ObjectList) bad_keys_.push_back(key);
     }
   }
   for (const auto& s : *specs_)
@@ -228,7 +230,7 @@ bool ParamReader::check_value(const ParamSpec& s, const json& v, const std::stri
       return check_number(s, v, p, x);
     case PType::Object:
       if (!v.is_object()) return wrong("wrong type");
-      if (s.fields.empty()) return true;
+      if (!s.closed) return true;
       return ParamReader(v, p, &s.fields, params_, diag_, s.name, quiet_).valid();
     case PType::ObjectList: {
       if (!v.is_array()) return wrong("wrong type");

@@ -50,6 +50,7 @@ struct ParamSpec {
   std::vector<std::string> choices;
   std::vector<int> sizes;
   std::vector<ParamSpec> fields;
+  bool closed = false;  // an Object whose keys are exactly `fields` (set by with())
 
   // Fluent setters so element files read like a table.
   ParamSpec& u(std::string s) { unit = std::move(s); return *this; }
@@ -60,7 +61,7 @@ struct ParamSpec {
   ParamSpec& def(json v) { default_value = std::move(v); return *this; }
   ParamSpec& one_of(std::vector<std::string> c) { choices = std::move(c); return *this; }
   ParamSpec& len(std::vector<int> s) { sizes = std::move(s); return *this; }
-  ParamSpec& with(std::vector<ParamSpec> f) { fields = std::move(f); return *this; }
+  ParamSpec& with(std::vector<ParamSpec> f) { fields = std::move(f); closed = true; return *this; }
 };
 
 inline ParamSpec param(std::string name, PType type, std::string doc) {

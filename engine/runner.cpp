@@ -9,6 +9,7 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -73,22 +74,24 @@ class ResultWriter : public OutputSink {
   ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress)
       : sys_(sys), progress_(progress) {
     const Model& m = sys.model();
-    std::vector<std::string> wanted = m.output_channels;
-    for (const auto& c : m.channels) {
-      const auto cols = column_names(c);
-      bool any = wanted.empty();
-      std::vector<bool> mask(cols.size(), wanted.empty());
-      for (const auto& w : wanted) {
-        if (w == c.name) std::fill(mask.begin(), mask.end(), true), any = true;
+    // Columns in the order the user listed them (a channel or one column of it).
+    std::vector<std::pair<const Channel*, int>> picks;  // column -1: all of them
+    if (m.output_channels.empty())
+      for (const auto& c : m.channels) picks.push_back({&c, -1});
+    for (const auto& w : m.output_channels)
+      for (const auto& c : m.channels) {
+        if (c.name == w) picks.push_back({&c, -1});
+        const auto cols = column_names(c);
         for (std::size_t j = 0; j < cols.size(); ++j)
-          if (w == cols[j]) mask[j] = true, any = true;
+          if (cols[j] == w && c.size > 1) picks.push_back({&c, int(j)});
       }
-      if (!any) continue;
-      channels_.push_back(&c);
-      for (std::size_t j = 0; j < cols.size(); ++j) {
-        if (mask[j]) keep_.push_back(int(all_columns_)), names_.push_back(cols[j]);
-        ++all_columns_;
-      }
+    std::map<const Channel*, int> offset;  // of each sampled channel in row_
+    for (const auto& [c, col] : picks)
+      if (!offset.count(c)) offset[c] = int(all_columns_), channels_.push_back(c), all_columns_ += c->size;
+    for (const auto& [c, col] : picks) {
+      const auto cols = column_names(*c);
+      for (int j = 0; j < c->size; ++j)
+        if (col < 0 || col == j) keep_.push_back(offset[c] + j), names_.push_back(cols[j]);
     }
     row_.assign(all_columns_, 0.0);
     stats_.resize(names_.size());

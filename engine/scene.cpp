@@ -147,10 +147,13 @@ bool load_scene_file(const std::filesystem::path& path, SceneFile& scene, Diagno
   try {
     scene.doc = json::parse(scene.text, nullptr, true, /*ignore_comments=*/true);
   } catch (const json::parse_error& e) {
-    // nlohmann's message already says "at line L, column C".
     std::string msg = e.what();
     if (auto p = msg.find("syntax error"); p != std::string::npos) msg = msg.substr(p);
-    diag.error("", "not valid JSON: " + msg);
+    if (auto p = msg.find(" at line "); p != std::string::npos) msg.erase(p, msg.find(':', p) - p);
+    SourcePos pos{1, 1};  // e.byte is the 1-based offset of the offending character
+    for (std::size_t i = 0; i + 1 < e.byte && i < scene.text.size(); ++i)
+      scene.text[i] == '\n' ? (++pos.line, pos.column = 1) : ++pos.column;
+    diag.error_at(pos, "not valid JSON: " + msg);
     return false;
   }
   if (!scene.doc.is_object()) {

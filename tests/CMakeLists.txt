@@ -1,1 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_library(offdyn_test_util STATIC test_util.cpp)
+target_link_libraries(offdyn_test_util PUBLIC offdyn_builtin GTest::gtest)
+target_compile_definitions(offdyn_test_util PUBLIC
+  OFFDYN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  OFFDYN_BIN="$<TARGET_FILE:offdyn>"
+  OFFDYN_PLUGIN_SO="$<TARGET_FILE:offdyn_example_plugin>")
+
+# One executable per area keeps rebuilds small on a 2-core machine.
+foreach(t loader elements motions solvers verification registry cli)
+  add_executable(test_${t} test_${t}.cpp)
+  target_link_libraries(test_${t} PRIVATE offdyn_test_util GTest::gtest_main)
+  gtest_discover_tests(test_${t} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
+endforeach()
+add_dependencies(test_cli offdyn offdyn_example_plugin)
+
+# The allocation test replaces global operator new, so it has its own main.
+add_executable(test_no_alloc test_no_alloc.cpp)
+target_link_libraries(test_no_alloc PRIVATE offdyn_test_util GTest::gtest_main)
+gtest_discover_tests(test_no_alloc WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,150 @@
+// End to end through the offdyn program: exit codes, files written, partial
+// results kept on failure, plugins and the --allow-plugins rule.
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/test_util.hpp"
+
+namespace {
+
+struct Result {
+  int code;
+  std::string output;
+};
+
+Result run_offdyn(const std::string& args) {
+  // ctest runs tests in parallel processes: one log per process and call.
+  static int calls = 0;
+  const std::string log = testing::TempDir() + "/offdyn_cli_" + std::to_string(getpid()) + "_" +
+                          std::to_string(++calls) + ".log";
+  const int status = std::system((std::string(OFFDYN_BIN) + " " + args + " > " + log + " 2>&1").c_str());
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WEXITSTATUS(status), ss.str()};
+}
+
+std::string write(const std::string& name, const std::string& text) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string src(const std::string& rel) { return std::string(OFFDYN_SOURCE_DIR) + "/" + rel; }
+
+}  // namespace
+
+TEST(Cli, RunsTheShippedDemoAndWritesResults) {
+  const std::string out = testing::TempDir() + "/cli_demo";
+  const Result r = run_offdyn("run " + src("models/examples/snap_load.json") + " --quiet --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string csv = read(out + "/timeseries.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "time,hoist.tension,load.position.z,deck.normal_force");
+  const auto summary = nlohmann::json::parse(read(out + "/summary.json"));
+  EXPECT_EQ(summary["status"], "ok");
+  EXPECT_GT(summary["channels"]["hoist.tension"]["max"].get<double>(), 2e5);
+  EXPECT_EQ(summary["stages"][0]["steps"], 150000);
+  EXPECT_EQ(summary["stages"][0]["rhs_evaluations"], 600000);
+}
+
+TEST(Cli, OverridesAndCases) {
+  const std::string out = testing::TempDir() + "/cli_case";
+  Result r = run_offdyn("run " + src("models/examples/snap_load.json") + " --case adaptive --t-end 0.2 --quiet --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto summary = nlohmann::json::parse(read(out + "/summary.json"));
+  EXPECT_NE(summary["stages"][0]["solver"].get<std::string>().find("dopri5"), std::string::npos);
+  EXPECT_DOUBLE_EQ(summary["stages"][0]["t_end"].get<double>(), 0.2);
+  r = run_offdyn("run " + src("models/examples/snap_load.json") + " --case nope --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("no case named 'nope'"), std::string::npos) << r.output;
+  r = run_offdyn("run " + src("models/examples/snap_load.json") + " --solver rk5 --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("did you mean 'rk4'"), std::string::npos) << r.output;
+}
+
+TEST(Cli, InvalidScenesExitWithTwoAndNameTheKey) {
+  const std::string bad = write("bad.json", "{ \"bodies\": [ { \"name\": \"b\", \"type\": \"point_mass\", \"mass\": -1 } ] }");
+  Result r = run_offdyn("run " + bad + " --out " + testing::TempDir() + "/never");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("bad.json:1:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("/bodies/0/mass"), std::string::npos) << r.output;
+  EXPECT_EQ(run_offdyn("run " + write("empty.json", "")).code, 2);
+  EXPECT_EQ(run_offdyn("run " + write("garbage.json", "\x01\x02{{{")).code, 2);
+  EXPECT_EQ(run_offdyn("run /no/such/file.json").code, 2);
+  EXPECT_EQ(run_offdyn("run").code, 2);
+  EXPECT_EQ(run_offdyn("frobnicate").code, 2);
+  EXPECT_EQ(run_offdyn("run --help").code, 0);
+}
+
+TEST(Cli, ValidateChecksEveryCase) {
+  const std::string scene = write("cases.json", R"({
+    "bodies": [ { "name": "b", "type": "point_mass", "mass": 1 } ],
+    "cases": { "ok": { "bodies": [ { "name": "b", "type": "point_mass", "mass": 2 } ] },
+               "broken": { "bodies": [ { "name": "b", "type": "point_mass", "mass": 0 } ] } } })");
+  const Result r = run_offdyn("validate " + scene);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("[case broken] /bodies/0/mass"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("[case ok]"), std::string::npos) << r.output;
+  EXPECT_EQ(run_offdyn("validate " + src("models/examples/snap_load.json")).code, 0);
+}
+
+TEST(Cli, DivergingRunExitsThreeAndKeepsPartialResults) {
+  const std::string scene = write("diverge.json", R"({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "fast", "type": "point_mass", "mass": 1, "position": [1, 0, 0] } ],
+    "forces": [ { "name": "k", "type": "spring_damper", "from": [0, 0, 0], "to": "fast", "stiffness": 1e8, "free_length": 0, "acts": "tension" } ],
+    "analysis": [ { "type": "dynamic", "t_end": 5, "solver": { "type": "rk4", "dt": 3e-4 } } ],
+    "output": { "dt": 0.0009 } })");
+  const std::string out = testing::TempDir() + "/cli_diverge";
+  const Result r = run_offdyn("run " + scene + " --quiet --out " + out);
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("diverged at t ="), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("body 'fast'"), std::string::npos) << r.output;
+  const std::string csv = read(out + "/timeseries.csv");
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 3);
+  const auto summary = nlohmann::json::parse(read(out + "/summary.json"));
+  EXPECT_EQ(summary["status"], "failed");
+}
+
+TEST(Cli, PluginsLoadOnlyWhenTheUserSaysSo) {
+  const std::string scene = src("examples/plugin/falling_ball.json");
+  const std::string out = testing::TempDir() + "/cli_plugin";
+  EXPECT_EQ(run_offdyn("run " + scene + " --quiet --out " + out).code, 2);  // unknown type without the plugin
+  Result r = run_offdyn("run " + scene + " --quiet --plugin " + OFFDYN_PLUGIN_SO + " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  // Terminal velocity m g / c = 4.905 m/s, reached to e^{-c t / m} = 4.5e-5 after 5 s.
+  const auto s = nlohmann::json::parse(read(out + "/summary.json"));
+  EXPECT_NEAR(s["channels"]["ball.velocity.z"]["min"].get<double>(), -4.905 * (1 - std::exp(-10.0)), 1e-6);
+  EXPECT_NE(run_offdyn("list --plugin " + std::string(OFFDYN_PLUGIN_SO)).output.find("linear_drag"), std::string::npos);
+
+  // A scene that names its plugin: refused without --allow-plugins.
+  std::string text = read(scene);
+  text.insert(text.find('{', text.find("\n{")) + 1, "\n  \"plugins\": [\"" + std::string(OFFDYN_PLUGIN_SO) + "\"],");
+  const std::string named = write("named_plugin.json", text);
+  r = run_offdyn("run " + named + " --quiet --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--allow-plugins"), std::string::npos) << r.output;
+  r = run_offdyn("run " + named + " --quiet --allow-plugins --out " + out);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(run_offdyn("run " + scene + " --plugin /no/such.so").code, 2);
+}
+
+TEST(Cli, ListAndSchema) {
+  const Result l = run_offdyn("list");
+  EXPECT_EQ(l.code, 0);
+  EXPECT_NE(l.output.find("rope:"), std::string::npos);
+  const Result s = run_offdyn("schema");
+  EXPECT_EQ(s.code, 0);
+  EXPECT_NO_THROW(nlohmann::json::parse(s.output));
+}

@@ -1,0 +1,58 @@
+// Proves that a right-hand-side evaluation allocates nothing: global
+// operator new is replaced by a counting one, and a model holding every
+// element type is evaluated many times after a warm-up.
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "tests/test_util.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+bool g_counting = false;
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace offdyn;
+
+TEST(NoAllocation, RhsOfAModelWithEveryElementType) {
+  auto m = test::compile_ok(R"({
+    "motions": { "deck": { "type": "harmonic", "ramp": 2, "heave": [ { "amplitude": 0.5, "period": 8 } ],
+                           "roll": [ { "amplitude": 0.02, "period": 10 } ] },
+                 "pay": { "type": "expr", "value": "0.1*t" },
+                 "tab": { "type": "table", "interpolation": "cubic", "points": [[0, 0], [1, 100], [2, 0], [3, 50]] } },
+    "bodies": [ { "name": "vessel", "type": "kinematic", "motion": "deck", "markers": { "tip": [0, 0, 20] } },
+                { "name": "load", "type": "rigid", "mass": 1000, "shape": { "box": [1, 1, 1] }, "position": [0, 0, 0.5] },
+                { "name": "hook", "type": "point_mass", "mass": 50, "position": [0, 0, 5] },
+                { "name": "arm", "type": "rigid", "mass": 10, "inertia": [1, 2, 3, 0.1, 0, 0], "position": [1, 0, 3] } ],
+    "forces": [ { "name": "hoist", "type": "rope", "path": ["vessel.tip", "hook"], "EA": 1e7, "payout": "pay" },
+                { "name": "sling", "type": "spring_damper", "from": "hook", "to": { "body": "load", "point": [0, 0, 0.5] },
+                  "stiffness": 1e6, "damping": 1e3, "acts": "tension", "gap": 0.01 },
+                { "name": "deck", "type": "contact", "body": "load", "points": [[0.5, 0.5, -0.5], [-0.5, -0.5, -0.5]],
+                  "surface": { "body": "vessel" }, "stiffness": 1e8, "damping": 1e4, "friction": 0.3 },
+                { "name": "guide", "type": "clearance", "from": "vessel", "to": "load", "gap": 0.03, "stiffness": 1e7 },
+                { "name": "sde", "type": "bushing", "body1": "load", "body2": "arm", "stiffness": [1, 1, 1, 1, 1, 1] },
+                { "name": "push", "type": "external", "body": "arm", "force": ["tab", 0, "pay"] },
+                { "name": "absorber", "type": "shock_absorber", "from": "vessel", "to": "arm",
+                  "S1": 1e3, "S2": 2e3, "delta1": 0.01, "delta2": 0.5 } ] })");
+  ASSERT_TRUE(m);
+  System sys(*m);
+  auto y = sys.initial_state();
+  std::vector<double> yd(y.size());
+  sys.rhs(0.0, y.data(), yd.data());  // warm-up (muparser builds its stack on first use)
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < 200; ++i) sys.rhs(0.01 * i, y.data(), yd.data());
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+}

@@ -1,0 +1,92 @@
+// Integrator properties on problems with closed-form solutions: order of
+// convergence, dense output accuracy, step statistics, divergence detection.
+#include <cmath>
+#include <cstdio>
+
+#include "tests/test_util.hpp"
+
+using namespace offdyn;
+
+namespace {
+
+// Undamped oscillator x'' = -w^2 x, w = 2 pi, x(0) = 1: x(t) = cos(2 pi t).
+std::string oscillator(const std::string& solver, double t_end = 1.0) {
+  return R"({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "m", "type": "point_mass", "mass": 1, "position": [1, 0, 0] } ],
+    "forces": [ { "name": "k", "type": "spring_damper", "from": [0, 0, 0], "to": "m",
+                  "stiffness": "=4*pi^2", "free_length": 0, "acts": "tension" } ],
+    "analysis": [ { "type": "dynamic", "t_end": )" + std::to_string(t_end) + R"(, "solver": )" + solver + " } ] }";
+}
+
+double max_error(const test::RunOutcome& r) {
+  double e = 0;
+  for (std::size_t i = 0; i < r.rec.t.size(); ++i)
+    e = std::max(e, std::abs(r.rec.y[i][0] - std::cos(2 * M_PI * r.rec.t[i])));
+  return e;
+}
+
+}  // namespace
+
+TEST(Rk4, FourthOrderConvergence) {
+  // Global error of RK4 scales as dt^4: halving dt divides it by ~16.
+  auto m1 = test::compile_ok(oscillator(R"({ "type": "rk4", "dt": 0.02 })"));
+  auto m2 = test::compile_ok(oscillator(R"({ "type": "rk4", "dt": 0.01 })"));
+  const double e1 = max_error(test::integrate(*m1, 0.1)), e2 = max_error(test::integrate(*m2, 0.1));
+  EXPECT_NEAR(std::log2(e1 / e2), 4.0, 0.15) << e1 << " " << e2;
+}
+
+TEST(Rk4, StepsAndEvaluationsAreCounted) {
+  auto m = test::compile_ok(oscillator(R"({ "type": "rk4", "dt": 0.01 })"));
+  const auto r = test::integrate(*m, 0.03);  // output interval not a multiple of dt: steps shrink to fit
+  EXPECT_TRUE(r.result.ok);
+  EXPECT_EQ(r.rec.t.size(), 35u);  // 0, 0.03, ..., 0.99, 1.0
+  EXPECT_EQ(r.stats.steps, 33 * 3 + 1);
+  EXPECT_EQ(r.stats.rhs_evaluations, 4 * r.stats.steps);
+  EXPECT_DOUBLE_EQ(r.rec.t.back(), 1.0);
+}
+
+TEST(Dopri5, MeetsToleranceAndDenseOutputIsAccurate) {
+  for (double rtol : {1e-5, 1e-8, 1e-11}) {
+    char solver[128];
+    std::snprintf(solver, sizeof solver, R"({ "type": "dopri5", "rtol": %g, "atol": %g })", rtol, rtol);
+    auto m = test::compile_ok(oscillator(solver, 5.0));
+    ASSERT_TRUE(m);
+    const auto r = test::integrate(*m, 0.013);  // many outputs fall between steps
+    ASSERT_TRUE(r.result.ok);
+    // Error per unit time stays within a few hundred times the tolerance
+    // over 5 periods (local control; the 4th-order dense output adds no more).
+    EXPECT_LT(max_error(r), 500 * rtol) << "rtol " << rtol;
+    EXPECT_GT(r.stats.steps, 0);
+  }
+}
+
+TEST(Dopri5, FewerStepsThanFixedStepForTheSameAccuracy) {
+  auto m = test::compile_ok(oscillator(R"({ "type": "dopri5", "rtol": 1e-8, "atol": 1e-8 })", 5.0));
+  const auto r = test::integrate(*m, 0.1);
+  EXPECT_LT(r.stats.steps, 2000);
+  EXPECT_LT(max_error(r), 1e-5);
+}
+
+TEST(Divergence, UnstableStepStopsWithBodyNamed) {
+  // rk4 is unstable for w*dt > 2.83: w = 1e4, dt = 3e-4 gives 3 (growth 1.5 per step).
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "fast", "type": "point_mass", "mass": 1, "position": [1, 0, 0] } ],
+    "forces": [ { "name": "k", "type": "spring_damper", "from": [0, 0, 0], "to": "fast",
+                  "stiffness": 1e8, "free_length": 0, "acts": "tension" } ],
+    "analysis": [ { "type": "dynamic", "t_end": 10, "solver": { "type": "rk4", "dt": 3e-4 } } ] })");
+  const auto r = test::integrate(*m, 0.003);
+  EXPECT_FALSE(r.result.ok);
+  EXPECT_NE(r.result.message.find("body 'fast'"), std::string::npos) << r.result.message;
+  EXPECT_NE(r.result.message.find("diverged at t ="), std::string::npos);
+  EXPECT_LT(r.result.t_stop, 1.0);
+  EXPECT_GT(r.rec.t.size(), 1u);  // what came before is kept
+}
+
+TEST(Quaternion, NormStaysOneAfterProjection) {
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "top", "type": "rigid", "mass": 1, "inertia": [1, 2, 3], "angular_velocity": [3, 0.1, 7] } ],
+    "analysis": [ { "type": "dynamic", "t_end": 20, "solver": { "type": "rk4", "dt": 0.01 } } ] })");
+  const auto r = test::integrate(*m, 1.0);
+  for (const auto& y : r.rec.y)
+    EXPECT_NEAR(std::sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6]), 1.0, 1e-14);
+}

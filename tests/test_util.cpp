@@ -1,0 +1,71 @@
+#include "tests/test_util.hpp"
+
+#include "cli/setup.hpp"
+#include "engine/scene.hpp"
+
+namespace offdyn::test {
+
+const Registry& registry() {
+  static const Registry reg = [] {
+    Registry r;
+    register_builtin_types(r);
+    return r;
+  }();
+  return reg;
+}
+
+std::unique_ptr<Model> compile(const std::string& text, Diagnostics& diag, const std::string& case_name) {
+  json doc;
+  try {
+    doc = json::parse(text, nullptr, true, true);
+  } catch (const std::exception& e) {
+    diag.error("", std::string("test scene is not JSON: ") + e.what());
+    return nullptr;
+  }
+  diag.set_case(case_name);
+  json merged;
+  if (!apply_case(doc, case_name, merged, diag)) return nullptr;
+  return compile_scene(merged, registry(), diag, OFFDYN_SOURCE_DIR);
+}
+
+std::unique_ptr<Model> compile_ok(const std::string& text) {
+  Diagnostics diag;
+  auto m = compile(text, diag);
+  EXPECT_TRUE(diag.ok()) << diag.format("scene", SourceMap::build(text));
+  return m;
+}
+
+std::string compile_errors(const std::string& text) {
+  Diagnostics diag;
+  auto m = compile(text, diag);
+  EXPECT_FALSE(diag.ok()) << "the scene compiled but should not have";
+  EXPECT_EQ(m, nullptr);
+  return diag.format("scene", SourceMap::build(text));
+}
+
+void Recorder::sample(double time, const double* state) {
+  t.push_back(time);
+  y.emplace_back(state, state + n);
+}
+
+RunOutcome integrate(const Model& m, double dt_out) {
+  RunOutcome out;
+  System sys(m);
+  std::vector<double> y = sys.initial_state();
+  out.rec.n = int(y.size());
+  const Stage& st = m.stages.at(0);
+  out.result = st.solver->integrate(sys, y, 0.0, st.t_end, dt_out, out.rec, out.stats);
+  return out;
+}
+
+std::vector<double> channel_value(System& sys, const std::string& name, double t,
+                                  const std::vector<double>& y) {
+  const Channel* c = sys.model().find_channel(name);
+  EXPECT_NE(c, nullptr) << "no channel " << name;
+  if (!c) return {};
+  std::vector<double> row(c->size);
+  sys.sample(t, y.data(), {c}, row.data());
+  return row;
+}
+
+}  // namespace offdyn::test

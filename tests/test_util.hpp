@@ -1,0 +1,47 @@
+// Helpers shared by the tests: compile a scene from text, integrate it and
+// record the state at the output times.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/integrator.hpp"
+#include "engine/model.hpp"
+#include "engine/registry.hpp"
+#include "engine/system.hpp"
+
+namespace offdyn::test {
+
+const Registry& registry();
+
+// Compiles a scene given as JSON text (comments allowed). Diagnostics go to `diag`.
+std::unique_ptr<Model> compile(const std::string& text, Diagnostics& diag,
+                               const std::string& case_name = "");
+// Compiles and fails the test with the formatted diagnostics if there are any.
+std::unique_ptr<Model> compile_ok(const std::string& text);
+// The formatted diagnostics of a scene that must not compile.
+std::string compile_errors(const std::string& text);
+
+struct Recorder : OutputSink {
+  std::vector<double> t;
+  std::vector<std::vector<double>> y;
+  void sample(double time, const double* state) override;
+  std::vector<double> y_dim;
+  int n = 0;
+};
+
+struct RunOutcome {
+  Recorder rec;
+  IntegrationResult result;
+  SolverStats stats;
+};
+// Runs the model's first dynamic stage from its initial state.
+RunOutcome integrate(const Model& m, double dt_out);
+
+// Value of an element channel (by full name) after evaluating f at (t, y).
+std::vector<double> channel_value(System& sys, const std::string& name, double t,
+                                  const std::vector<double>& y);
+
+}  // namespace offdyn::test

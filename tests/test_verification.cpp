@@ -1,0 +1,264 @@
+// Verification against analytic references (VERIFICATION.md V1, V3, V7, V12).
+// Each tolerance says where the remaining error comes from.
+#include <cmath>
+#include <cstdio>
+
+#include "elements/absorber_characteristic.hpp"
+#include "tests/test_util.hpp"
+
+using namespace offdyn;
+
+namespace {
+
+// ---- V1: mass-spring-damper ------------------------------------------------
+// m = 2 kg, k = 200 N/m (w0 = 10 rad/s), c = 4 N s/m (zeta = 0.1), x(0) = 0.1.
+constexpr double kM = 2, kK = 200, kC = 4;
+
+std::string msd_scene(const std::string& solver, double t_end, double F0, double Omega, double x0) {
+  char buf[2048];
+  std::snprintf(buf, sizeof buf, R"JSON({ "gravity": [0, 0, 0],
+    "parameters": { "F0": %.17g, "W": %.17g },
+    "motions": { "push": { "type": "expr", "value": "F0*sin(W*t)", "rate": "F0*W*cos(W*t)" } },
+    "bodies": [ { "name": "m", "type": "point_mass", "mass": %g, "position": [%.17g, 0, 0] } ],
+    "forces": [ { "name": "k", "type": "spring_damper", "from": [-1, 0, 0], "to": "m",
+                  "stiffness": %g, "damping": %g, "free_length": 1 },
+                { "name": "f", "type": "external", "body": "m", "force": ["push", 0, 0] } ],
+    "analysis": [ { "type": "dynamic", "t_end": %g, "solver": %s } ] })JSON",
+                F0, Omega, kM, x0, kK, kC, t_end, solver.c_str());
+  return buf;
+}
+
+// Closed-form response of m x'' + c x' + k x = F0 sin(W t), x(0) = x0, x'(0) = 0.
+double msd_exact(double t, double x0, double F0, double W) {
+  const double w0 = std::sqrt(kK / kM), z = kC / (2 * std::sqrt(kK * kM)), wd = w0 * std::sqrt(1 - z * z);
+  // Particular solution X sin(W t - phi).
+  const double r = W / w0, den = std::sqrt((1 - r * r) * (1 - r * r) + (2 * z * r) * (2 * z * r));
+  const double X = F0 / kK / den, phi = std::atan2(2 * z * r, 1 - r * r);
+  const double xp0 = -X * std::sin(phi), vp0 = X * W * std::cos(phi);
+  const double A = x0 - xp0, B = (0 - vp0 + z * w0 * A) / wd;
+  return std::exp(-z * w0 * t) * (A * std::cos(wd * t) + B * std::sin(wd * t)) + X * std::sin(W * t - phi);
+}
+
+double msd_max_error(const std::string& solver, double t_end, double F0, double W, double x0) {
+  auto m = test::compile_ok(msd_scene(solver, t_end, F0, W, x0));
+  const auto r = test::integrate(*m, 0.01);
+  EXPECT_TRUE(r.result.ok);
+  double e = 0;
+  for (std::size_t i = 0; i < r.rec.t.size(); ++i)
+    e = std::max(e, std::abs(r.rec.y[i][0] - msd_exact(r.rec.t[i], x0, F0, W)));
+  return e;
+}
+
+}  // namespace
+
+TEST(V1_MassSpringDamper, FreeResponse) {
+  // rk4 at dt = 1e-3 (w0 dt = 0.01): global error ~ (w0 dt)^4 * x0 * w0 t / 120 ~ 1e-10;
+  // dopri5 at rtol 1e-10 likewise. 1e-8 of a 0.1 m amplitude leaves margin for both.
+  EXPECT_LT(msd_max_error(R"({ "type": "rk4", "dt": 1e-3 })", 10, 0, 1, 0.1), 1e-8);
+  EXPECT_LT(msd_max_error(R"({ "type": "dopri5", "rtol": 1e-10, "atol": 1e-12 })", 10, 0, 1, 0.1), 1e-8);
+}
+
+TEST(V1_MassSpringDamper, ForcedResponseAmplitudeAndPhase) {
+  const double F0 = 50, W = 7;
+  EXPECT_LT(msd_max_error(R"({ "type": "rk4", "dt": 1e-3 })", 20, F0, W, 0.1), 1e-8);
+  // Steady state: fit a sin + b cos over the last 5 periods after 40 s (e^{-zeta w0 t} = 4e-18).
+  auto m = test::compile_ok(msd_scene(R"({ "type": "dopri5", "rtol": 1e-10, "atol": 1e-12 })", 40 + 10 * M_PI / W, F0, W, 0));
+  const auto r = test::integrate(*m, 0.001);
+  double ss = 0, sc = 0, cc = 0, ys = 0, yc = 0;
+  for (std::size_t i = 0; i < r.rec.t.size(); ++i) {
+    if (r.rec.t[i] < 40) continue;
+    const double s = std::sin(W * r.rec.t[i]), c = std::cos(W * r.rec.t[i]), x = r.rec.y[i][0];
+    ss += s * s, sc += s * c, cc += c * c, ys += x * s, yc += x * c;
+  }
+  const double det = ss * cc - sc * sc, a = (ys * cc - yc * sc) / det, b = (yc * ss - ys * sc) / det;
+  const double rr = W / std::sqrt(kK / kM), z = kC / (2 * std::sqrt(kK * kM));
+  const double X = F0 / kK / std::sqrt((1 - rr * rr) * (1 - rr * rr) + (2 * z * rr) * (2 * z * rr));
+  const double phi = std::atan2(2 * z * rr, 1 - rr * rr);
+  // Least squares over whole periods of a pure sinusoid is exact up to the integration error.
+  EXPECT_NEAR(std::hypot(a, b), X, 1e-7 * X);
+  EXPECT_NEAR(std::atan2(-b, a), phi, 1e-7);
+}
+
+// ---- V3: torque-free rigid body near the intermediate axis ----------------
+namespace {
+
+struct RigidRun {
+  std::vector<double> t, w2, energy_drift, momentum_drift;
+};
+
+RigidRun spin(const std::string& solver, double t_end) {
+  const std::string scene = R"({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "t", "type": "rigid", "mass": 1, "inertia": [1, 2, 3],
+                  "orientation": { "euler_zyx_deg": [20, 10, 5] }, "angular_velocity": [0.01, 1, 0.02] } ],
+    "analysis": [ { "type": "dynamic", "t_end": )" + std::to_string(t_end) + R"(, "solver": )" + solver + " } ] }";
+  auto m = test::compile_ok(scene);
+  const auto r = test::integrate(*m, 0.01);
+  EXPECT_TRUE(r.result.ok);
+  const Vec3 I(1, 2, 3);
+  RigidRun out;
+  double E0 = 0;
+  Vec3 L0;
+  for (std::size_t i = 0; i < r.rec.t.size(); ++i) {
+    const auto& y = r.rec.y[i];
+    const Quat q(y[3], y[4], y[5], y[6]);
+    const Vec3 w(y[10], y[11], y[12]);
+    const double E = 0.5 * w.dot(I.cwiseProduct(w));
+    const Vec3 L = q.normalized().toRotationMatrix() * I.cwiseProduct(w);  // world axes
+    if (i == 0) E0 = E, L0 = L;
+    out.t.push_back(r.rec.t[i]);
+    out.w2.push_back(w.y());
+    out.energy_drift.push_back(std::abs(E - E0) / E0);
+    out.momentum_drift.push_back((L - L0).norm() / L0.norm());
+  }
+  return out;
+}
+
+// Period of w2 from the elliptic solution (Landau & Lifshitz, Mechanics, 37).
+double flip_period(Vec3 I, Vec3 w) {
+  const double E2 = w.dot(I.cwiseProduct(w));  // 2E
+  const double L2 = I.cwiseProduct(w).squaredNorm();
+  double I1 = I[0], I2 = I[1], I3 = I[2];
+  if (L2 < E2 * I2) std::swap(I1, I3);  // the other family: exchange the roles of axes 1 and 3
+  const double lambda = std::sqrt((I3 - I2) * (L2 - E2 * I1) / (I1 * I2 * I3));
+  const double k2 = (I2 - I1) * (E2 * I3 - L2) / ((I3 - I2) * (L2 - E2 * I1));
+  return 4 * std::comp_ellint_1(std::sqrt(k2)) / lambda;
+}
+
+std::vector<double> upward_crossings(const RigidRun& r) {
+  std::vector<double> tc;
+  for (std::size_t i = 1; i < r.t.size(); ++i)
+    if (r.w2[i - 1] < 0 && r.w2[i] >= 0)  // linear interpolation between outputs
+      tc.push_back(r.t[i - 1] + (r.t[i] - r.t[i - 1]) * (-r.w2[i - 1]) / (r.w2[i] - r.w2[i - 1]));
+  return tc;
+}
+
+}  // namespace
+
+TEST(V3_TorqueFreeBody, DzhanibekovFlipPeriodAndConservation) {
+  const double T = flip_period({1, 2, 3}, {0.01, 1, 0.02});
+  const RigidRun r = spin(R"({ "type": "dopri5", "rtol": 1e-11, "atol": 1e-13 })", 3.2 * T);
+  const auto tc = upward_crossings(r);
+  ASSERT_GE(tc.size(), 2u);
+  // Crossing times come from linear interpolation of 0.01 s outputs where w2
+  // changes fast: the error is far below 1e-4 T.
+  for (std::size_t i = 1; i < tc.size(); ++i) EXPECT_NEAR(tc[i] - tc[i - 1], T, 1e-4 * T);
+  const double dE = *std::max_element(r.energy_drift.begin(), r.energy_drift.end());
+  const double dL = *std::max_element(r.momentum_drift.begin(), r.momentum_drift.end());
+  std::printf("[V3] flip period %.6f s; dopri5 rtol 1e-11 over %.1f s: energy drift %.2e, |L| drift %.2e\n", T,
+              r.t.back(), dE, dL);
+  EXPECT_LT(dE, 1e-9);
+  EXPECT_LT(dL, 1e-9);
+}
+
+TEST(V3_TorqueFreeBody, Rk4DriftIsSmallAndShrinksWithTheStep) {
+  const RigidRun a = spin(R"({ "type": "rk4", "dt": 0.01 })", 100);
+  const RigidRun b = spin(R"({ "type": "rk4", "dt": 0.005 })", 100);
+  const double ea = a.energy_drift.back(), eb = b.energy_drift.back();
+  const double la = *std::max_element(a.momentum_drift.begin(), a.momentum_drift.end());
+  std::printf("[V3] rk4 over 100 s: energy drift %.2e (dt 0.01), %.2e (dt 0.005); |L| drift %.2e (dt 0.01)\n", ea,
+              eb, la);
+  // RK4 is not symplectic: the drift is secular but of order dt^4 (ratio ~16
+  // when halving dt; the quaternion projection adds nothing to first order).
+  EXPECT_LT(ea, 1e-6);
+  EXPECT_LT(la, 1e-5);
+  EXPECT_GT(ea / eb, 8);
+}
+
+// ---- V7: snap load -----------------------------------------------------------
+TEST(V7_SnapLoad, PeakTensionMatchesEnergyBalance) {
+  // 10 t on a stiff deck, rope 1000 m with EA 5e9 (k = 5e6 N/m), 0.1 m slack,
+  // hauled in at 0.5 m/s: peak T = m g + v sqrt(k m).
+  const double m = 1e4, g = 9.81, EA = 5e9, L0 = 1000, v = 0.5, kc = 1e10;
+  char scene[2048];
+  std::snprintf(scene, sizeof scene, R"({ "gravity": [0, 0, %g],
+    "motions": { "haul": { "type": "expr", "value": "-%g*t", "rate": "-%g" } },
+    "bodies": [ { "name": "tip", "type": "ground", "position": [0, 0, %.17g] },
+                { "name": "load", "type": "point_mass", "mass": %g, "position": [0, 0, %.17g] } ],
+    "forces": [ { "name": "hoist", "type": "rope", "path": ["tip", "load"], "EA": %g, "length": %g, "payout": "haul" },
+                { "name": "deck", "type": "contact", "body": "load", "points": [[0, 0, 0]],
+                  "surface": { "body": "ground" }, "stiffness": %g } ],
+    "analysis": [ { "type": "dynamic", "t_end": 1.2, "solver": { "type": "rk4", "dt": 2e-5 } } ] })",
+                -g, v, v, L0 - 0.1, m, -m * g / kc, EA, L0, kc);
+  auto model = test::compile_ok(scene);
+  ASSERT_TRUE(model);
+  System sys(*model);
+  auto y = sys.initial_state();
+  test::Recorder rec;
+  rec.n = int(y.size());
+  SolverStats st;
+  ASSERT_TRUE(model->stages[0].solver->integrate(sys, y, 0, 1.2, 1e-4, rec, st).ok);
+  double peak = 0, L_at_peak = L0;
+  for (std::size_t i = 0; i < rec.t.size(); ++i) {
+    const double T = test::channel_value(sys, "hoist.tension", rec.t[i], rec.y[i])[0];
+    if (T > peak) peak = T, L_at_peak = L0 - v * rec.t[i];
+  }
+  const double k = EA / L_at_peak;  // stiffness of the rope at the peak (changes 0.06 % over the run)
+  const double ref = m * g + v * std::sqrt(k * m);
+  std::printf("[V7] peak tension %.1f N, reference %.1f N (%.3f %%)\n", peak, ref, 100 * (peak / ref - 1));
+  // Left over: the deck's compliance (k/kc = 5e-4) and the stiffness change
+  // during the quarter period of the lift (< 0.1 %); 1e-4 s output sampling
+  // of a 0.28 s period misses the peak by < 1e-5 relative.
+  EXPECT_NEAR(peak / ref, 1.0, 2e-3);
+}
+
+// ---- V12: shock absorber characteristic ---------------------------------------
+TEST(V12_ShockAbsorber, ErrataParametersForTheCraneData) {
+  const AbsorberCharacteristic a(97.5e3, 1.4 * 97.5e3, 0.02, 0.52, 1.1);
+  EXPECT_NEAR(a.c, 4.875e6, 1e-6);
+  EXPECT_NEAR(a.k, 7.8e4, 1e-9);
+  EXPECT_NEAR(a.delta, 0.25, 1e-15);
+  EXPECT_NEAR(a.beta, 32.727, 1e-3);
+  EXPECT_NEAR(a.alpha, 196, 1.0);        // ERRATA: "alpha ~ 196 N/m^2"
+  EXPECT_NEAR(a.force(0.02), 54e3, 1e3);  // ERRATA: "force at delta1 about 54 kN"
+  // With these data Delta1 = 0.02 < (a - 1) Delta = 0.025: at zero stroke
+  // (x = -0.27 > -a Delta) the smooth branch still holds and gives a small
+  // negative force; the shock_absorber element clips it (tension only).
+  const double x0 = -a.centre_x;
+  EXPECT_NEAR(a.force(0), a.k * x0 - a.alpha * x0 * x0 * std::exp(-a.beta * x0) + a.centre_y, 1e-6);
+  EXPECT_LT(a.force(0), 0);
+  EXPECT_GT(a.force(0), -0.03 * 97.5e3);
+}
+
+TEST(V12_ShockAbsorber, ValueAndSlopeContinuousAtTheJoints) {
+  const AbsorberCharacteristic a(97.5e3, 1.4 * 97.5e3, 0.02, 0.52, 1.1);
+  for (double sign : {1.0, -1.0}) {
+    const double xj = a.centre_x + sign * a.a * a.delta, h = 1e-9;
+    // Value: both sides agree to rounding of ~1e5 N values (c h = 5e-3 N).
+    EXPECT_NEAR(a.force(xj - h), a.force(xj + h), 1e-2);
+    EXPECT_NEAR(a.slope(xj - h), a.slope(xj + h), 1e-3 * a.c);
+    EXPECT_NEAR(a.slope(xj + h), a.c, 1e-3 * a.c);
+  }
+  // Slope from the function itself (central differences) matches slope().
+  for (double x : {0.05, 0.2, 0.27, 0.4, 0.5}) {
+    const double h = 1e-6;
+    EXPECT_NEAR((a.force(x + h) - a.force(x - h)) / (2 * h), a.slope(x), 1e-4 * a.c) << x;
+  }
+}
+
+TEST(V12_ShockAbsorber, StiffLinesThroughTheWorkingPointsAndOddSymmetry) {
+  const AbsorberCharacteristic a(97.5e3, 1.4 * 97.5e3, 0.02, 0.52, 1.1);
+  // Beyond +a*Delta: line of slope c through (delta2, S2); below -a*Delta through (delta1, S1).
+  for (double x : {0.6, 0.8}) EXPECT_NEAR(a.force(x), 1.4 * 97.5e3 + a.c * (x - 0.52), 1e-6);
+  for (double x : {-0.01, -0.1}) EXPECT_NEAR(a.force(x), 97.5e3 + a.c * (x - 0.02), 1e-6);
+  for (double u : {0.01, 0.1, 0.2, 0.26, 0.3, 0.5})
+    EXPECT_NEAR(a.force(a.centre_x + u) - a.centre_y, -(a.force(a.centre_x - u) - a.centre_y), 1e-6) << u;
+}
+
+TEST(V12_ShockAbsorber, TendsToTheMultilinearCurveAsATendsToOne) {
+  // Largest deviation from the multilinear curve shrinks as a -> 1.
+  auto multilinear = [](double x) {
+    const double S1 = 97.5e3, S2 = 1.4 * 97.5e3, d1 = 0.02, d2 = 0.52;
+    if (x <= d1) return S1 / d1 * x;
+    if (x <= d2) return S1 + (S2 - S1) / (d2 - d1) * (x - d1);
+    return S2 + S1 / d1 * (x - d2);
+  };
+  double prev = INFINITY;
+  for (double aa : {1.1, 1.01, 1.001}) {
+    const AbsorberCharacteristic a(97.5e3, 1.4 * 97.5e3, 0.02, 0.52, aa);
+    double dev = 0;
+    for (double x = 0; x <= 0.6; x += 1e-4) dev = std::max(dev, std::abs(a.force(x) - multilinear(x)));
+    EXPECT_LT(dev, prev) << "a = " << aa;
+    prev = dev;
+  }
+  EXPECT_LT(prev, 0.05 * 97.5e3);
+}
