@@ -1,1 +1,2 @@
-
+add_executable(bench_rhs bench_rhs.cpp)
+target_link_libraries(bench_rhs PRIVATE offdyn_builtin benchmark::benchmark)
