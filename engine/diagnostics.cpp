@@ -8,11 +8,12 @@ namespace offdyn {
 void Diagnostics::error(std::string pointer, std::string message, std::string found,
                         std::string expected) {
   items_.push_back({std::move(pointer), std::move(message), std::move(found),
-                    std::move(expected), case_});
+                    std::move(expected), case_, SourcePos{}});
 }
 
-void Diagnostics::error_at(SourcePos pos, std::string message) {
+void Diagnostics::error_at(SourcePos pos, std::string message, std::string pointer) {
   Diagnostic d;
+  d.pointer = std::move(pointer);
   d.message = std::move(message);
   d.pos = pos;
   d.case_name = case_;

@@ -22,9 +22,13 @@ class SourceMap {
   // Position of exactly this pointer, or line 0.
   SourcePos find_exact(const std::string& pointer) const;
   bool empty() const { return positions_.empty(); }
+  // Keys written twice in one object ("/bodies/0/mass"): JSON parsers keep
+  // only one of them silently, so the loader reports them.
+  const std::vector<std::pair<std::string, SourcePos>>& duplicate_keys() const { return duplicates_; }
 
  private:
   std::unordered_map<std::string, SourcePos> positions_;
+  std::vector<std::pair<std::string, SourcePos>> duplicates_;
 };
 
 struct Diagnostic {
@@ -42,7 +46,7 @@ class Diagnostics {
              std::string expected = {});
   void add(const Diagnostic& d) { items_.push_back(d); }
   // An error at a known position in the text (a JSON syntax error).
-  void error_at(SourcePos pos, std::string message);
+  void error_at(SourcePos pos, std::string message, std::string pointer = {});
   bool ok() const { return items_.empty(); }
   std::size_t size() const { return items_.size(); }
   const std::vector<Diagnostic>& items() const { return items_; }

@@ -161,7 +161,9 @@ bool load_scene_file(const std::filesystem::path& path, SceneFile& scene, Diagno
     return false;
   }
   scene.map = SourceMap::build(scene.text);
-  return true;
+  for (const auto& [p, pos] : scene.map.duplicate_keys())
+    diag.error_at(pos, "key '" + p.substr(p.rfind('/') + 1) + "' is written twice in one object (each key once)", p);
+  return diag.ok();
 }
 
 bool apply_case(const json& scene, const std::string& name, json& out, Diagnostics& diag) {

@@ -10,8 +10,9 @@ namespace {
 
 class Scanner {
  public:
-  Scanner(const std::string& text, std::unordered_map<std::string, SourcePos>& out)
-      : s_(text), out_(out) {}
+  Scanner(const std::string& text, std::unordered_map<std::string, SourcePos>& out,
+          std::vector<std::pair<std::string, SourcePos>>& duplicates)
+      : s_(text), out_(out), dup_(duplicates) {}
 
   void run() {
     skip();
@@ -21,6 +22,7 @@ class Scanner {
  private:
   const std::string& s_;
   std::unordered_map<std::string, SourcePos>& out_;
+  std::vector<std::pair<std::string, SourcePos>>& dup_;
   std::size_t i_ = 0;
   int line_ = 1, col_ = 1;
 
@@ -71,11 +73,14 @@ class Scanner {
       skip();
       while (!at_end() && s_[i_] != '}') {
         if (s_[i_] != '"') { advance(); continue; }
+        const SourcePos key_pos{line_, col_};
         const std::string key = string_literal();
         skip();
         if (!at_end() && s_[i_] == ':') advance();
         skip();
-        value(pointer + "/" + pointer_token(key));
+        const std::string child = pointer + "/" + pointer_token(key);
+        if (out_.count(child)) dup_.push_back({child, key_pos});
+        value(child);
         skip();
         if (!at_end() && s_[i_] == ',') advance(), skip();
       }
@@ -102,7 +107,7 @@ class Scanner {
 
 SourceMap SourceMap::build(const std::string& text) {
   SourceMap map;
-  Scanner(text, map.positions_).run();
+  Scanner(text, map.positions_, map.duplicates_).run();
   return map;
 }
 

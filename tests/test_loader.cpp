@@ -214,3 +214,9 @@ TEST(Loader, OverridesChangeTheDynamicStages) {
   apply_overrides(doc, bad, test::registry(), diag);
   EXPECT_NE(diag.format("", SourceMap()).find("--dt: solver 'dopri5' has no fixed step"), std::string::npos);
 }
+
+TEST(Loader, DuplicateKeysAreReportedAtTheSecondOne) {
+  const std::string e = load_file_errors("{ \"bodies\": [ { \"name\": \"b\", \"type\": \"point_mass\",\n"
+                                         "    \"mass\": 1, \"mass\": 2 } ] }");
+  EXPECT_NE(e.find("s.json:2:16: error: /bodies/0/mass: key 'mass' is written twice"), std::string::npos) << e;
+}

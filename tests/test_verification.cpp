@@ -187,10 +187,13 @@ TEST(V7_SnapLoad, PeakTensionMatchesEnergyBalance) {
   rec.n = int(y.size());
   SolverStats st;
   ASSERT_TRUE(model->stages[0].solver->integrate(sys, y, 0, 1.2, 1e-4, rec, st).ok);
+  // The first peak after lift-off. With v sqrt(k m) > m g the rope goes slack
+  // again afterwards and each later snatch peaks anew, so take the first.
   double peak = 0, L_at_peak = L0;
   for (std::size_t i = 0; i < rec.t.size(); ++i) {
     const double T = test::channel_value(sys, "hoist.tension", rec.t[i], rec.y[i])[0];
     if (T > peak) peak = T, L_at_peak = L0 - v * rec.t[i];
+    else if (peak > m * g && T < 0.5 * peak) break;
   }
   const double k = EA / L_at_peak;  // stiffness of the rope at the peak (changes 0.06 % over the run)
   const double ref = m * g + v * std::sqrt(k * m);
