@@ -74,7 +74,19 @@ void add_common(CLI::App* cmd, Common& c) {
 
 }  // namespace
 
+int run_cli(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  // Last line of defence: a bug must still end with a message and an exit code, not a crash.
+  try {
+    return run_cli(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "offdyn: internal error: " << e.what() << " (please report this with the scene)\n";
+    return 3;
+  }
+}
+
+int run_cli(int argc, char** argv) {
   CLI::App app{"offdyn: multibody dynamics with offshore modules"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "offdyn 0.1.0");

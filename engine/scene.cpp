@@ -193,10 +193,10 @@ bool apply_case(const json& scene, const std::string& name, json& out, Diagnosti
 
 void apply_overrides(json& scene, const Overrides& o, const Registry& reg, Diagnostics& diag) {
   if (!o.solver && !o.dt && !o.t_end) return;
-  if (!scene.contains("analysis") || !scene["analysis"].is_array())
-    scene["analysis"] = json::array({{{"type", "dynamic"}}});
+  if (!scene.contains("analysis")) scene["analysis"] = json::array({{{"type", "dynamic"}}});
+  if (!scene["analysis"].is_array()) return;  // reported when the scene is compiled
   for (auto& stage : scene["analysis"]) {
-    if (!stage.is_object() || stage.value("type", "") != "dynamic") continue;
+    if (!stage.is_object() || !stage.contains("type") || stage["type"] != "dynamic") continue;
     if (o.t_end) stage["t_end"] = *o.t_end;
     json solver = stage.contains("solver") && stage["solver"].is_object() ? stage["solver"] : json::object();
     if (o.solver) {
@@ -213,7 +213,8 @@ void apply_overrides(json& scene, const Overrides& o, const Registry& reg, Diagn
       solver = kept;
     }
     if (o.dt) {
-      const std::string type = solver.value("type", "dopri5");
+      const std::string type = solver.contains("type") && solver["type"].is_string()
+                                   ? solver["type"].get<std::string>() : "dopri5";
       const TypeInfo* t = reg.find(Category::Solver, type);
       bool takes_dt = false;
       if (t)
@@ -267,15 +268,19 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
   build_section(reg, Category::Force, scene, b);
 
   // Analysis stages; without any, one dynamic stage with the defaults.
-  json stages = top.has("analysis") ? top.raw("analysis") : json::array({{{"type", "dynamic"}}});
-  const auto readers = top.has("analysis") ? top.items("analysis") : std::vector<ParamReader>{};
+  const bool listed = top.has("analysis") && top.raw("analysis").is_array();
+  const json stages = listed ? top.raw("analysis") : json::array({{{"type", "dynamic"}}});
+  const auto readers = listed ? top.items("analysis") : std::vector<ParamReader>{};
+  auto string_or = [](const json& obj, const char* key, const char* fallback) {
+    return obj.contains(key) && obj[key].is_string() ? obj[key].get<std::string>() : std::string(fallback);
+  };
   for (std::size_t i = 0; i < stages.size(); ++i) {
     const std::string ptr = "/analysis/" + std::to_string(i);
     const json& st = stages[i];
     if (!st.is_object()) continue;
     Stage stage;
     stage.pointer = ptr;
-    const std::string kind = st.value("type", "dynamic");
+    const std::string kind = string_or(st, "type", "dynamic");
     if (kind == "static") {
       diag.error(ptr + "/type", "static analysis is not available in this version", "\"static\"",
                  "\"dynamic\"");
@@ -287,7 +292,11 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
     const json solver = st.contains("solver") ? st["solver"] : json{{"type", "dopri5"}};
     const std::string sptr = st.contains("solver") ? ptr + "/solver" : ptr;
     if (!solver.is_object()) continue;  // reported by the reader
-    const std::string type = solver.value("type", "dopri5");
+    if (solver.contains("type") && !solver["type"].is_string()) {
+      diag.error(sptr + "/type", "a solver type is a name", short_dump(solver["type"]), "a solver listed by offdyn list");
+      continue;
+    }
+    const std::string type = string_or(solver, "type", "dopri5");
     const TypeInfo* t = reg.find(Category::Solver, type);
     if (!t) {
       const std::string g = did_you_mean(type, reg.names(Category::Solver));

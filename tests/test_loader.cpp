@@ -1,6 +1,7 @@
 // Every error path of the scene loader: each bad scene is rejected with a
 // message naming the JSON path and the offending value, never a crash.
 #include <fstream>
+#include <functional>
 
 #include "engine/scene.hpp"
 #include "tests/test_util.hpp"
@@ -219,4 +220,72 @@ TEST(Loader, DuplicateKeysAreReportedAtTheSecondOne) {
   const std::string e = load_file_errors("{ \"bodies\": [ { \"name\": \"b\", \"type\": \"point_mass\",\n"
                                          "    \"mass\": 1, \"mass\": 2 } ] }");
   EXPECT_NE(e.find("s.json:2:16: error: /bodies/0/mass: key 'mass' is written twice"), std::string::npos) << e;
+}
+
+namespace {
+// Every value of the scene (containers too) replaced, one at a time, by values of every other kind.
+void pointers(const json& v, const std::string& at, std::vector<std::string>& out) {
+  if (!at.empty()) out.push_back(at);
+  if (v.is_object())
+    for (const auto& [k, e] : v.items()) pointers(e, at + "/" + pointer_token(k), out);
+  if (v.is_array())
+    for (std::size_t i = 0; i < v.size(); ++i) pointers(v[i], at + "/" + std::to_string(i), out);
+}
+void mutate_everywhere(const json& scene, const std::function<void(const json&, const std::string&)>& check) {
+  std::vector<std::string> ptrs;
+  pointers(scene, "", ptrs);
+  const json alternates = json::array({nullptr, -1.5, 0, "x", "=1/0", json::array(), json::array({1, 2}),
+                                       json::object(), true});
+  for (const auto& ptr : ptrs)
+    for (const auto& alt : alternates) {
+      json copy = scene;
+      copy[json::json_pointer(ptr)] = alt;
+      check(copy, ptr);
+    }
+}
+}  // namespace
+
+TEST(Loader, NoInputCrashesTheLoader) {
+  const json scene = json::parse(R"({
+    "parameters": { "m": 10, "k": "=m*2" },
+    "motions": { "deck": { "type": "harmonic", "ramp": 1, "heave": [ { "amplitude": 1, "period": 8, "phase_deg": 3 } ] },
+                 "pay": { "type": "expr", "value": "0.1*t" },
+                 "tab": { "type": "table", "points": [[0, 0], [1, 1]] } },
+    "bodies": [ { "name": "v", "type": "kinematic", "motion": "deck", "markers": { "tip": [0, 0, 20] } },
+                { "name": "b", "type": "rigid", "mass": "=m", "shape": { "cylinder": { "diameter": 1, "length": 2 } },
+                  "orientation": { "euler_zyx_deg": [1, 2, 3] }, "position": [0, 0, 1] },
+                { "name": "p", "type": "point_mass", "mass": 1, "position": [0, 0, 5] } ],
+    "forces": [ { "name": "r", "type": "rope", "path": ["v.tip", "p"], "EA": 1e6, "payout": "pay", "parts": [2] },
+                { "name": "s", "type": "spring_damper", "from": "p", "to": { "body": "b", "point": [0, 0, 1] }, "stiffness": "=k", "gap": 0.1 },
+                { "name": "c", "type": "contact", "body": "b", "points": [[0, 0, -1]], "surface": { "body": "v" }, "stiffness": 1e6 },
+                { "name": "g", "type": "clearance", "from": "v", "to": "b", "gap": 0.1, "stiffness": 1 },
+                { "name": "u", "type": "bushing", "body1": "b", "body2": "p", "stiffness": [1, 1, 1, 1, 1, 1] },
+                { "name": "e", "type": "external", "body": "b", "force": ["tab", 0, 1], "frame": "body" },
+                { "name": "a", "type": "shock_absorber", "from": "v", "to": "b", "S1": 1, "S2": 2, "delta1": 0.1, "delta2": 1 } ],
+    "analysis": [ { "type": "dynamic", "t_end": 1, "solver": { "type": "rk4", "dt": 0.1 } } ],
+    "output": { "dt": 0.1, "channels": ["r.tension"] },
+    "cases": { "x": { "parameters": { "m": 5 } } } })");
+  ASSERT_TRUE(test::compile_ok(scene.dump()));
+  int rejected = 0, total = 0;
+  mutate_everywhere(scene, [&](const json& s, const std::string& ptr) {
+    Diagnostics diag;
+    try {
+      json merged;
+      if (apply_case(s, "", merged, diag)) compile_scene(merged, test::registry(), diag, OFFDYN_SOURCE_DIR);
+      if (s.contains("cases") && s["cases"].is_object())
+        for (const auto& [name, patch] : s["cases"].items())
+          if (apply_case(s, name, merged, diag)) compile_scene(merged, test::registry(), diag, OFFDYN_SOURCE_DIR);
+      json o = s;
+      Overrides ov;
+      ov.solver = "dopri5";
+      ov.t_end = 1;
+      apply_overrides(o, ov, test::registry(), diag);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "exception for " << ptr << " = " << s[json::json_pointer(ptr)].dump() << ": " << e.what();
+    }
+    rejected += !diag.ok();
+    ++total;
+  });
+  // Most mutations must be caught; the rest are valid alternatives (e.g. 0 damping).
+  EXPECT_GT(rejected, total / 2) << rejected << " of " << total;
 }
