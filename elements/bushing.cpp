@@ -59,10 +59,7 @@ class Bushing : public ForceElement {
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {
-  auto e = std::make_unique<Bushing>();
-  e->name = r.str("name");
-  e->type = "bushing";
-  e->pointer = r.pointer();
+  auto e = new_element<Bushing>(r);
   const int b1 = bld.body(r.str("body1"), r.ptr("body1"));
   const int b2 = bld.body(r.str("body2"), r.ptr("body2"));
   if (b1 == b2) r.error("body2", "a bushing needs two different bodies", "\"" + r.str("body2") + "\"", "another body");

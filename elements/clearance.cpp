@@ -42,10 +42,7 @@ class Clearance : public ForceElement {
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {
-  auto e = std::make_unique<Clearance>();
-  e->name = r.str("name");
-  e->type = "clearance";
-  e->pointer = r.pointer();
+  auto e = new_element<Clearance>(r);
   const auto a = bld.point(r, "from"), b = bld.point(r, "to");
   if (!a || !b) return;
   e->a = *a, e->b = *b;

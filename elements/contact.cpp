@@ -60,10 +60,7 @@ class Contact : public ForceElement {
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {
-  auto e = std::make_unique<Contact>();
-  e->name = r.str("name");
-  e->type = "contact";
-  e->pointer = r.pointer();
+  auto e = new_element<Contact>(r);
   e->body = bld.body(r.str("body"), r.ptr("body"));
   e->points = r.vec3_list("points");
   if (e->points.size() > kMaxPoints)

@@ -48,10 +48,7 @@ void read_components(const ParamReader& r, const char* key, ModelBuilder& bld, S
 }
 
 void build(const ParamReader& r, ModelBuilder& bld) {
-  auto e = std::make_unique<External>();
-  e->name = r.str("name");
-  e->type = "external";
-  e->pointer = r.pointer();
+  auto e = new_element<External>(r);
   e->body = bld.body(r.str("body"), r.ptr("body"));
   e->point = r.vec3("point");
   e->body_frame = r.str("frame") == "body";

@@ -68,10 +68,7 @@ class Rope : public ForceElement {
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {
-  auto e = std::make_unique<Rope>();
-  e->name = r.str("name");
-  e->type = "rope";
-  e->pointer = r.pointer();
+  auto e = new_element<Rope>(r);
   const json& path = r.raw("path");
   if (!path.is_array() || path.size() < 2) return;  // reported by the reader
   if (path.size() > kMaxPath) {

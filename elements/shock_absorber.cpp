@@ -39,10 +39,7 @@ class ShockAbsorber : public ForceElement {
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {
-  auto e = std::make_unique<ShockAbsorber>();
-  e->name = r.str("name");
-  e->type = "shock_absorber";
-  e->pointer = r.pointer();
+  auto e = new_element<ShockAbsorber>(r);
   const auto a = bld.point(r, "from"), b = bld.point(r, "to");
   if (!a || !b) return;
   e->a = *a, e->b = *b;

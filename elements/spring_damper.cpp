@@ -51,10 +51,7 @@ class SpringDamper : public ForceElement {
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {
-  auto e = std::make_unique<SpringDamper>();
-  e->name = r.str("name");
-  e->type = "spring_damper";
-  e->pointer = r.pointer();
+  auto e = new_element<SpringDamper>(r);
   const auto a = bld.point(r, "from"), b = bld.point(r, "to");
   if (!a || !b) return;
   e->a = *a;

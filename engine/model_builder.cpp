@@ -128,6 +128,14 @@ Vec3 ModelBuilder::initial_position(const PointRef& p) const {
   return r + R * p.local;
 }
 
+void ModelBuilder::add_motion(const ParamReader& r, std::unique_ptr<Motion> m) {
+  std::string token = r.pointer().substr(r.pointer().rfind('/') + 1), name;
+  for (std::size_t i = 0; i < token.size(); ++i)  // undo RFC 6901 escaping
+    if (token[i] == '~' && i + 1 < token.size()) name += token[++i] == '1' ? '/' : '~';
+    else name += token[i];
+  add_motion(name, std::move(m));
+}
+
 void ModelBuilder::add_motion(const std::string& name, std::unique_ptr<Motion> m) {
   model_.motion_by_name[name] = m.get();
   model_.motions.push_back(std::move(m));

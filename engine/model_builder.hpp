@@ -9,6 +9,16 @@
 
 namespace offdyn {
 
+// A new force element carrying the name, type and JSON pointer of its scene entry.
+template <class E>
+std::unique_ptr<E> new_element(const ParamReader& r) {
+  auto e = std::make_unique<E>();
+  e->name = r.str("name");
+  e->type = r.str("type");
+  e->pointer = r.pointer();
+  return e;
+}
+
 class ModelBuilder {
  public:
   ModelBuilder(Model& model, Diagnostics& diag, const Parameters& params,
@@ -31,6 +41,8 @@ class ModelBuilder {
   Vec3 initial_position(const PointRef& p) const;
 
   void add_body(BodyDef body);
+  // A motion under the key it has in "motions" (the last token of r's pointer).
+  void add_motion(const ParamReader& r, std::unique_ptr<Motion> m);
   void add_motion(const std::string& name, std::unique_ptr<Motion> m);
   void add_force(std::unique_ptr<ForceElement> f);
 

@@ -44,8 +44,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
   compile("value", m->value);
   if ((m->has_rate = r.has("rate"))) compile("rate", m->rate);
   if ((m->has_accel = r.has("acceleration"))) compile("acceleration", m->accel);
-  const std::string name = r.pointer().substr(r.pointer().rfind('/') + 1);
-  b.add_motion(name, std::move(m));
+  b.add_motion(r, std::move(m));
 }
 
 }  // namespace

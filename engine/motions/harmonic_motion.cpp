@@ -83,8 +83,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
       const double ph = t.has("phase") ? t.number("phase") : t.number("phase_deg") * M_PI / 180;
       m->dof[i].push_back({t.number("amplitude"), w, ph});
     }
-  const std::string name = r.pointer().substr(r.pointer().rfind('/') + 1);
-  b.add_motion(name, std::move(m));
+  b.add_motion(r, std::move(m));
 }
 
 }  // namespace

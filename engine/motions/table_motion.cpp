@@ -100,8 +100,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
       break;
     }
   if (r.str("interpolation") == "cubic") m->make_spline();
-  const std::string name = r.pointer().substr(r.pointer().rfind('/') + 1);
-  b.add_motion(name, std::move(m));
+  b.add_motion(r, std::move(m));
 }
 
 }  // namespace

@@ -27,10 +27,7 @@ class LinearDrag : public ForceElement {
 };
 
 void build(const ParamReader& r, ModelBuilder& b) {
-  auto e = std::make_unique<LinearDrag>();
-  e->name = r.str("name");
-  e->type = "linear_drag";
-  e->pointer = r.pointer();
+  auto e = new_element<LinearDrag>(r);
   const auto p = b.point(r, "at");
   if (!p) return;
   e->at = *p;
