@@ -14,6 +14,12 @@ void register_bushing(Registry& reg);
 void register_contact(Registry& reg);
 void register_external_load(Registry& reg);
 void register_shock_absorber(Registry& reg);
+void register_spherical_joint(Registry& reg);
+void register_revolute_joint(Registry& reg);
+void register_prismatic_joint(Registry& reg);
+void register_fixed_joint(Registry& reg);
+void register_prescribed_driver(Registry& reg);
+void register_prescribed_point_driver(Registry& reg);
 
 // Every generic element type; called once by the program and the tests.
 void register_elements(Registry& reg);

@@ -13,6 +13,12 @@ void register_elements(Registry& reg) {
   register_contact(reg);
   register_external_load(reg);
   register_shock_absorber(reg);
+  register_spherical_joint(reg);
+  register_revolute_joint(reg);
+  register_prismatic_joint(reg);
+  register_fixed_joint(reg);
+  register_prescribed_driver(reg);
+  register_prescribed_point_driver(reg);
 }
 
 }  // namespace offdyn

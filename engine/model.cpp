@@ -12,6 +12,12 @@ const Channel* Model::find_channel(const std::string& name) const {
   return nullptr;
 }
 
+const Constraint* Model::find_constraint(const std::string& name) const {
+  for (const auto& c : constraints)
+    if (c->name == name) return c.get();
+  return nullptr;
+}
+
 std::vector<std::string> column_names(const Channel& c) {
   if (c.size == 1) return {c.name};
   std::vector<std::string> out;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "engine/body.hpp"
+#include "engine/constraint.hpp"
 #include "engine/force_element.hpp"
 #include "engine/motion.hpp"
 
@@ -33,6 +34,15 @@ struct Stage {
   std::string pointer;
 };
 
+// How the explicit solvers keep joints closed (see docs/scene-format.md).
+struct ConstraintSettings {
+  double baumgarte_alpha = 0;   // gamma - 2 alpha Phi' - beta^2 Phi  [1/s]
+  double baumgarte_beta = 0;
+  bool projection = true;       // project q and u back onto the constraints after each step
+  double tolerance = 1e-11;     // |Phi| after projection [m, rad]
+  int max_iterations = 10;
+};
+
 struct Model {
   std::string name;
   Vec3 gravity{0, 0, -9.81};
@@ -42,6 +52,9 @@ struct Model {
   std::map<std::string, const Motion*> motion_by_name;
   std::vector<std::unique_ptr<ForceElement>> forces;
   std::vector<int> force_output_offset;  // into Workspace::outputs
+  std::vector<std::unique_ptr<Constraint>> constraints;  // joints and drivers
+  std::vector<int> constraint_output_offset;
+  ConstraintSettings constraint_settings;
   int output_size = 0;
   int state_size = 0;
   std::vector<Channel> channels;  // every channel the model can output
@@ -51,6 +64,7 @@ struct Model {
   double divergence_limit = 1e8;
 
   const Channel* find_channel(const std::string& name) const;
+  const Constraint* find_constraint(const std::string& name) const;
 };
 
 // Column names of a channel: "x" for scalars, "x.x|y|z" for vectors, "x.0.." otherwise.

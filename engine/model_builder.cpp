@@ -128,6 +128,12 @@ Vec3 ModelBuilder::initial_position(const PointRef& p) const {
   return r + R * p.local;
 }
 
+Mat3 ModelBuilder::initial_rotation(int body) const {
+  const BodyDef& b = model_.bodies[body];
+  const Mat3 R = b.orientation.toRotationMatrix();
+  return b.kind == BodyKind::Kinematic && b.motion ? Mat3(b.motion->pose(0.0).rotation * R) : R;
+}
+
 void ModelBuilder::add_motion(const ParamReader& r, std::unique_ptr<Motion> m) {
   std::string token = r.pointer().substr(r.pointer().rfind('/') + 1), name;
   for (std::size_t i = 0; i < token.size(); ++i)  // undo RFC 6901 escaping
@@ -149,6 +155,23 @@ void ModelBuilder::add_force(std::unique_ptr<ForceElement> f) {
       return;
     }
   model_.forces.push_back(std::move(f));
+}
+
+void ModelBuilder::add_constraint(std::unique_ptr<Constraint> c) {
+  if (model_.find_constraint(c->name)) {
+    diag_.error(c->pointer + "/name", "duplicate joint name '" + c->name + "'", "\"" + c->name + "\"",
+                "a name not used by another joint");
+    return;
+  }
+  model_.constraints.push_back(std::move(c));
+}
+
+const Constraint* ModelBuilder::constraint(const std::string& name, const std::string& ptr) {
+  if (const Constraint* c = model_.find_constraint(name)) return c;
+  std::vector<std::string> names;
+  for (const auto& c : model_.constraints) names.push_back(c->name);
+  diag_.error(ptr, "no joint named '" + name + "'", "\"" + name + "\"", suggestion(name, names));
+  return nullptr;
 }
 
 std::filesystem::path ModelBuilder::resolve_file(const std::string& name) const {

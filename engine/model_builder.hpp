@@ -39,12 +39,16 @@ class ModelBuilder {
 
   // World position of a point at t = 0 (bodies already added).
   Vec3 initial_position(const PointRef& p) const;
+  Mat3 initial_rotation(int body) const;
 
   void add_body(BodyDef body);
   // A motion under the key it has in "motions" (the last token of r's pointer).
   void add_motion(const ParamReader& r, std::unique_ptr<Motion> m);
   void add_motion(const std::string& name, std::unique_ptr<Motion> m);
   void add_force(std::unique_ptr<ForceElement> f);
+  void add_constraint(std::unique_ptr<Constraint> c);
+  // A joint built earlier, by name; reports a dangling name at `ptr`.
+  const Constraint* constraint(const std::string& name, const std::string& ptr);
 
   Model& model() { return model_; }
   Diagnostics& diag() { return diag_; }

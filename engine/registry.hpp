@@ -34,6 +34,7 @@ struct TypeInfo {
   BuildFn build;                      // bodies, motions, forces, joints, assemblies
   SolverFn make_solver;               // solvers
   std::string origin = "built-in";    // or the plugin path
+  int pass = 0;                       // items of pass 1 are built after pass 0 (drivers after joints)
 };
 
 class Registry {

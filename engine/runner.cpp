@@ -99,7 +99,7 @@ class ResultWriter : public OutputSink {
     csv_ << "time";
     for (const auto& n : names_) csv_ << ',' << n;
     csv_ << '\n';
-    csv_ << std::setprecision(10);
+    csv_ << std::setprecision(12);
     last_flush_ = Clock::now();
   }
 

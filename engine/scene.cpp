@@ -39,6 +39,12 @@ const std::vector<ParamSpec>& top_level_specs() {
           param("divergence_limit", PType::Number,
                 "a state component beyond this magnitude stops the run as diverged").gt(0).def(1e8)}),
       param("cases", PType::Object, "case name -> JSON merge patch (RFC 7386) of this scene"),
+      param("constraints", PType::Object, "how the explicit solvers keep joints closed").with({
+          param("baumgarte_alpha", PType::Number, "Baumgarte velocity term").u("1/s").ge(0).def(0.0),
+          param("baumgarte_beta", PType::Number, "Baumgarte position term").u("1/s").ge(0).def(0.0),
+          param("projection", PType::Bool, "project positions and velocities onto the constraints after each step").def(true),
+          param("tolerance", PType::Number, "largest |Phi| left by the projection").u("m, rad").gt(0).def(1e-11),
+          param("max_iterations", PType::Integer, "Newton iterations of the position projection").ge(1).def(10)}),
   };
   return s;
 }
@@ -92,8 +98,16 @@ void build_section(const Registry& reg, Category cat, const json& scene, ModelBu
     b.diag().error("/" + key, key + " must be an array", short_dump(arr), "[ {...}, ... ]");
     return;
   }
-  for (std::size_t i = 0; i < arr.size(); ++i)
-    build_item(reg, cat, arr[i], "/" + key + "/" + std::to_string(i), name_of(arr[i]), b);
+  // Items that refer to others of their section (drivers to joints) come in a later pass.
+  auto pass_of = [&](const json& item) {
+    const TypeInfo* t = item.is_object() && item.contains("type") && item["type"].is_string()
+                            ? reg.find(cat, item["type"].get<std::string>()) : nullptr;
+    return t ? t->pass : 0;
+  };
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t i = 0; i < arr.size(); ++i)
+      if (pass_of(arr[i]) == pass)
+        build_item(reg, cat, arr[i], "/" + key + "/" + std::to_string(i), name_of(arr[i]), b);
 }
 
 void add_body_channels(Model& m) {
@@ -123,6 +137,13 @@ void layout(Model& m, Diagnostics& diag) {
       m.channels.push_back({f->name + "." + c.quantity, c.size, c.unit, Channel::Source::Element,
                             m.output_size});
       m.output_size += c.size;
+    }
+  }
+  for (const auto& c : m.constraints) {
+    m.constraint_output_offset.push_back(m.output_size);
+    for (const auto& ch : c->channels()) {
+      m.channels.push_back({c->name + "." + ch.quantity, ch.size, ch.unit, Channel::Source::Element, m.output_size});
+      m.output_size += ch.size;
     }
   }
   std::map<std::string, int> seen;
@@ -313,6 +334,13 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
     model->stages.push_back(std::move(stage));
   }
 
+  const ParamReader cs = top.sub("constraints");
+  ConstraintSettings& set = model->constraint_settings;
+  if (cs.has("baumgarte_alpha")) set.baumgarte_alpha = cs.number("baumgarte_alpha");
+  if (cs.has("baumgarte_beta")) set.baumgarte_beta = cs.number("baumgarte_beta");
+  if (cs.has("projection")) set.projection = cs.flag("projection");
+  if (cs.has("tolerance")) set.tolerance = cs.number("tolerance");
+  if (cs.has("max_iterations")) set.max_iterations = cs.integer("max_iterations");
   const ParamReader out = top.sub("output");
   model->output_dt = out.has("dt") ? out.number("dt") : 0.01;
   model->divergence_limit = out.has("divergence_limit") ? out.number("divergence_limit") : 1e8;

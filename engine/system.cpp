@@ -12,6 +12,24 @@ System::System(const Model& model) : model_(model) {
   ws_.loads.resize(model.bodies.size());
   ws_.outputs.assign(model.output_size, 0.0);
   ydot_scratch_.assign(model.state_size, 0.0);
+  if (!model.constraints.empty()) {
+    constraints_ = std::make_unique<ConstraintSolver>(model);
+    const int nu = constraints_->velocity_size();
+    u_.assign(nu, 0.0), acc_.assign(nu, 0.0), du_.assign(nu, 0.0), res_.assign(constraints_->rows(), 0.0);
+  }
+}
+
+void System::gather_velocities(const double* y) {
+  for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+    const BodyDef& b = model_.bodies[i];
+    if (!b.dynamic()) continue;
+    const int o = constraints_->velocity_offset(int(i));
+    const double* s = y + b.state_offset;
+    const int vo = b.kind == BodyKind::Rigid ? rl::v : pl::v;
+    for (int j = 0; j < 3; ++j) u_[o + j] = s[vo + j];
+    if (b.kind == BodyKind::Rigid)
+      for (int j = 0; j < 3; ++j) u_[o + 3 + j] = s[rl::w + j];
+  }
 }
 
 std::vector<double> System::initial_state() const {
@@ -98,23 +116,65 @@ void System::rhs(double t, const double* y, double* ydot) {
   for (std::size_t e = 0; e < model_.forces.size(); ++e)
     model_.forces[e]->apply(ctx, loads, ws_.outputs.data() + model_.force_output_offset[e]);
 
+  // Unconstrained accelerations a0 = M^-1 f (Euler's equations for rotation).
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     const BodyDef& b = model_.bodies[i];
     if (!b.dynamic()) continue;
     BodyKin& k = ws_.kin[i];
     const BodyLoad& L = ws_.loads[i];
     const double* s = y + b.state_offset;
-    double* d = ydot + b.state_offset;
     k.a = L.force / b.mass;
+    if (b.kind == BodyKind::Rigid) {
+      const Vec3 wb(s[rl::w], s[rl::w + 1], s[rl::w + 2]);
+      const Vec3 tau = k.R.transpose() * L.moment;
+      k.alpha = b.inertia_inv * (tau - wb.cross(b.inertia * wb));  // body axes until below
+    }
+  }
+  if (has_constraints()) {
+    for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+      const BodyDef& b = model_.bodies[i];
+      if (!b.dynamic()) continue;
+      const int o = constraints_->velocity_offset(int(i));
+      for (int j = 0; j < 3; ++j) acc_[o + j] = ws_.kin[i].a[j];
+      if (b.kind == BodyKind::Rigid)
+        for (int j = 0; j < 3; ++j) acc_[o + 3 + j] = ws_.kin[i].alpha[j];
+    }
+    gather_velocities(y);
+    constraints_->evaluate(ctx);
+    const ConstraintSettings& cs = model_.constraint_settings;
+    if (!constraints_->accelerations(u_.data(), acc_.data(), cs.baumgarte_alpha, cs.baumgarte_beta)) {
+      constraint_failure_ = "the constraint equations are singular (locked or conflicting joints)";
+      std::fill(acc_.begin(), acc_.end(), std::nan(""));
+    }
+    for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+      const BodyDef& b = model_.bodies[i];
+      if (!b.dynamic()) continue;
+      const int o = constraints_->velocity_offset(int(i));
+      ws_.kin[i].a = Vec3(acc_[o], acc_[o + 1], acc_[o + 2]);
+      if (b.kind == BodyKind::Rigid) ws_.kin[i].alpha = Vec3(acc_[o + 3], acc_[o + 4], acc_[o + 5]);
+    }
+    const auto& rows = constraints_->row_data();
+    const double* lambda = constraints_->lambda().data();
+    int row = 0;
+    for (std::size_t c = 0; c < model_.constraints.size(); ++c) {
+      model_.constraints[c]->outputs(ctx, rows.data() + row, lambda + row,
+                                     ws_.outputs.data() + model_.constraint_output_offset[c]);
+      row += model_.constraints[c]->rows();
+    }
+  }
+  for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+    const BodyDef& b = model_.bodies[i];
+    if (!b.dynamic()) continue;
+    BodyKin& k = ws_.kin[i];
+    const double* s = y + b.state_offset;
+    double* d = ydot + b.state_offset;
     if (b.kind == BodyKind::PointMass) {
       for (int j = 0; j < 3; ++j) d[pl::r + j] = k.v[j], d[pl::v + j] = k.a[j];
       continue;
     }
-    // Euler's equations in body axes: I w' = tau - w x I w.
     const Vec3 wb(s[rl::w], s[rl::w + 1], s[rl::w + 2]);
-    const Vec3 tau = k.R.transpose() * L.moment;
-    const Vec3 wdot = b.inertia_inv * (tau - wb.cross(b.inertia * wb));
-    k.alpha = k.R * wdot;
+    const Vec3 wdot = k.alpha;  // body axes
+    k.alpha = k.R * wdot;       // world, for outputs and elements
     Quat q(s[rl::p], s[rl::p + 1], s[rl::p + 2], s[rl::p + 3]);
     q.normalize();
     // p' = 1/2 p (x) (0, w_body)
@@ -127,7 +187,7 @@ void System::rhs(double t, const double* y, double* ydot) {
   }
 }
 
-void System::project(double* y) const {
+void System::normalise_quaternions(double* y) const {
   for (const auto& b : model_.bodies) {
     if (b.kind != BodyKind::Rigid) continue;
     double* p = y + b.state_offset + rl::p;
@@ -137,7 +197,64 @@ void System::project(double* y) const {
   }
 }
 
+void System::project(double t, double* y) {
+  normalise_quaternions(y);
+  if (!has_constraints() || !model_.constraint_settings.projection) return;
+  const ConstraintSettings& cs = model_.constraint_settings;
+  const EvalContext ctx(t, ws_.kin.data());
+  // Positions: Newton steps dq = -M^-1 G^T (G M^-1 G^T)^-1 Phi (mass-weighted, so
+  // the correction moves the light bodies most).
+  for (int it = 0; it < cs.max_iterations; ++it) {
+    kinematics(t, y);
+    constraints_->evaluate(ctx);
+    if (constraints_->max_abs_phi() <= cs.tolerance) break;
+    for (int r = 0; r < constraints_->rows(); ++r) res_[r] = constraints_->row_data()[r].phi;
+    if (!constraints_->correction(res_.data(), du_.data())) return;
+    for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+      const BodyDef& b = model_.bodies[i];
+      if (!b.dynamic()) continue;
+      const double* d = du_.data() + constraints_->velocity_offset(int(i));
+      double* s = y + b.state_offset;
+      for (int j = 0; j < 3; ++j) s[j] += d[j];  // r is first in both layouts
+      if (b.kind != BodyKind::Rigid) continue;
+      Quat q(s[rl::p], s[rl::p + 1], s[rl::p + 2], s[rl::p + 3]);
+      const Vec3 dth(d[3], d[4], d[5]);  // small rotation, body axes
+      q = q * Quat(1, 0.5 * dth.x(), 0.5 * dth.y(), 0.5 * dth.z());
+      q.normalize();
+      s[rl::p] = q.w(), s[rl::p + 1] = q.x(), s[rl::p + 2] = q.y(), s[rl::p + 3] = q.z();
+    }
+  }
+  // Velocities: du = -M^-1 G^T S^-1 (G u + rate), exact in one step (linear in u).
+  kinematics(t, y);
+  constraints_->evaluate(ctx);
+  gather_velocities(y);
+  constraints_->velocity_residual(u_.data(), res_.data());
+  if (!constraints_->correction(res_.data(), du_.data())) return;
+  for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+    const BodyDef& b = model_.bodies[i];
+    if (!b.dynamic()) continue;
+    const double* d = du_.data() + constraints_->velocity_offset(int(i));
+    double* s = y + b.state_offset;
+    const int vo = b.kind == BodyKind::Rigid ? rl::v : pl::v;
+    for (int j = 0; j < 3; ++j) s[vo + j] += d[j];
+    if (b.kind == BodyKind::Rigid)
+      for (int j = 0; j < 3; ++j) s[rl::w + j] += d[3 + j];
+  }
+}
+
+std::pair<double, double> System::constraint_residual(double t, const double* y) {
+  if (!has_constraints()) return {0, 0};
+  kinematics(t, y);
+  constraints_->evaluate(EvalContext(t, ws_.kin.data()));
+  gather_velocities(y);
+  constraints_->velocity_residual(u_.data(), res_.data());
+  double v = 0;
+  for (double r : res_) v = std::max(v, std::abs(r));
+  return {constraints_->max_abs_phi(), v};
+}
+
 std::string System::check(const double* y) const {
+  if (!constraint_failure_.empty()) return constraint_failure_;
   const double lim = model_.divergence_limit;
   for (const auto& b : model_.bodies) {
     if (!b.dynamic()) continue;
@@ -157,7 +274,8 @@ std::string System::check(const double* y) const {
   for (std::size_t e = 0; e < model_.forces.size(); ++e) {
     const int off = model_.force_output_offset[e];
     const int end = e + 1 < model_.forces.size() ? model_.force_output_offset[e + 1]
-                                                 : model_.output_size;
+                    : model_.constraints.empty() ? model_.output_size
+                                                 : model_.constraint_output_offset[0];
     for (int j = off; j < end; ++j)
       if (!std::isfinite(ws_.outputs[j]))
         return "element '" + model_.forces[e]->name + "' produced a non-finite output";

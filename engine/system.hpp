@@ -4,6 +4,9 @@
 #include <string>
 #include <vector>
 
+#include <memory>
+
+#include "engine/constraint_solver.hpp"
 #include "engine/model.hpp"
 
 namespace offdyn {
@@ -23,8 +26,12 @@ class System {
   // ydot = f(t, y). Leaves the kinematics, loads and element outputs of this
   // evaluation in the workspace.
   void rhs(double t, const double* y, double* ydot);
-  // Removes quaternion norm drift after a step.
-  void project(double* y) const;
+  // After a step: removes quaternion norm drift and, with joints, projects
+  // positions and velocities back onto Phi = 0 and Phi' = 0.
+  void project(double t, double* y);
+  bool has_constraints() const { return constraints_ && constraints_->active(); }
+  // Largest |Phi| and |Phi'| at (t, y) (constraint drift).
+  std::pair<double, double> constraint_residual(double t, const double* y);
   // Empty if the state is finite and within the divergence limit; otherwise
   // says which body went bad and how.
   std::string check(const double* y) const;
@@ -38,7 +45,12 @@ class System {
 
  private:
   void kinematics(double t, const double* y);
+  void gather_velocities(const double* y);
+  void normalise_quaternions(double* y) const;
   const Model& model_;
+  std::unique_ptr<ConstraintSolver> constraints_;
+  std::vector<double> u_, acc_, du_, res_;  // velocity-space scratch
+  std::string constraint_failure_;
   Workspace ws_;
   std::vector<double> ydot_scratch_;
   long rhs_count_ = 0;

@@ -92,13 +92,14 @@ class Dopri5 : public Integrator {
         const double th = (times[next] - t) / h, th1 = 1 - th;
         for (std::size_t i = 0; i < n; ++i)
           yout_[i] = r1_[i] + th * (r2_[i] + th1 * (r3_[i] + th * (r4_[i] + th1 * r5_[i])));
-        sys.project(yout_.data());
+        sys.project(times[next], yout_.data());
         sink.sample(times[next], yout_.data());
         ++next;
       }
       y.swap(y1_);
-      sys.project(y.data());
+      sys.project(t_new, y.data());
       k1_.swap(k7_);  // FSAL
+      if (sys.has_constraints()) sys.rhs(t_new, y.data(), k1_.data());  // projection moved y
       t = t_new;
       // PI controller (Gustafsson): beta = 0.04, alpha = 0.2 - 0.75 beta.
       const double e = std::max(err, 1e-10);

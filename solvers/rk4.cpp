@@ -62,7 +62,7 @@ class Rk4 : public Integrator {
     for (std::size_t i = 0; i < n; ++i) tmp_[i] = y[i] + h * k3_[i];
     sys.rhs(t + h, tmp_.data(), k4_.data());
     for (std::size_t i = 0; i < n; ++i) y[i] += h / 6 * (k1_[i] + 2 * k2_[i] + 2 * k3_[i] + k4_[i]);
-    sys.project(y.data());
+    sys.project(t + h, y.data());
   }
 
   double dt_;

@@ -151,10 +151,10 @@ TEST(Loader, HarmonicTermNeedsExactlyOneFrequency) {
 
 TEST(Loader, UnsupportedSectionsAreErrorsNotIgnored) {
   const std::string e = compile_errors(R"({ "environment": { "water": { "depth": 100 } },
-    "joints": [ { "name": "j", "type": "spherical" } ], "analysis": [ { "type": "static" } ],
+    "joints": [ { "name": "j", "type": "universal" } ], "analysis": [ { "type": "static" } ],
     "outptu": {} })");
   EXPECT_NE(e.find("/environment/water: unknown key 'water'"), std::string::npos) << e;
-  EXPECT_NE(e.find("/joints/0/type: unknown joint type 'spherical'"), std::string::npos) << e;
+  EXPECT_NE(e.find("/joints/0/type: unknown joint type 'universal'"), std::string::npos) << e;
   EXPECT_NE(e.find("/analysis/0/type: static analysis is not available"), std::string::npos) << e;
   EXPECT_NE(e.find("/outptu: unknown key 'outptu'"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'output'"), std::string::npos) << e;

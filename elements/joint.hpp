@@ -1,0 +1,28 @@
+// The rigid joints (spherical, revolute, prismatic, fixed) share one class:
+// a joint point and a joint frame (x, y, z = axis) fixed in each body, equal
+// in the world at the start, and the primitive constraints between them.
+#pragma once
+#include "engine/constraint.hpp"
+#include "engine/model_builder.hpp"
+
+namespace offdyn {
+
+class RigidJoint : public Constraint {
+ public:
+  enum class Kind { Spherical, Revolute, Prismatic, Fixed };
+  Kind kind = Kind::Spherical;
+  Vec3 s1 = Vec3::Zero(), s2 = Vec3::Zero();       // joint point, body frames
+  Mat3 F1 = Mat3::Identity(), F2 = Mat3::Identity();  // joint frame columns x, y, z, body frames
+
+  int rows() const override;
+  void evaluate(const EvalContext& ctx, ConstraintRow* rows) const override;
+  Vec3 reaction_point(const EvalContext& ctx) const override {
+    return ctx.body(body2).r + ctx.body(body2).R * s2;
+  }
+};
+
+// Builds a joint of `kind` from its scene entry: body1, body2, at, axis.
+void build_rigid_joint(const ParamReader& r, ModelBuilder& b, RigidJoint::Kind kind);
+std::vector<ParamSpec> rigid_joint_params(bool with_axis);
+
+}  // namespace offdyn

@@ -1,0 +1,72 @@
+// The constraint equations of the explicit solvers: G M^-1 G^T lambda =
+// G M^-1 f - gamma~ (the Schur complement of the block-diagonal mass matrix),
+// with Baumgarte terms, and the projection of positions and velocities back
+// onto Phi = 0, Phi' = 0 after a step. Velocities u are per dynamic body:
+// (v world, omega body) for rigid bodies, v for point masses.
+// S is assembled into a fixed pattern: dense LLT (no allocation) up to
+// kDenseRows rows, CHOLMOD (symbolic factorisation done once) above.
+#pragma once
+#include <Eigen/CholmodSupport>
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <memory>
+#include <vector>
+
+#include "engine/constraint.hpp"
+#include "engine/model.hpp"
+
+namespace offdyn {
+
+class ConstraintSolver {
+ public:
+  static constexpr int kDenseRows = 150;
+  explicit ConstraintSolver(const Model& model);
+  bool active() const { return m_ > 0; }
+  int rows() const { return m_; }
+
+  // Evaluates every constraint at the kinematics of ctx (rows(), with the
+  // motion of kinematic bodies moved into rate and gamma).
+  void evaluate(const EvalContext& ctx);
+  // acc holds M^-1 f per velocity coordinate; on return M^-1 (f - G^T lambda).
+  // u: velocities; alpha, beta: Baumgarte terms gamma - 2 alpha Phi' - beta^2 Phi.
+  bool accelerations(const double* u, double* acc, double alpha, double beta);
+  // du = -M^-1 G^T S^-1 r for a residual r (size rows()), at the last evaluation.
+  bool correction(const double* r, double* du);
+  // Phi' = G u + rate for the last evaluation.
+  void velocity_residual(const double* u, double* out) const;
+
+  const std::vector<ConstraintRow>& row_data() const { return rows_; }
+  const Eigen::VectorXd& lambda() const { return lambda_; }
+  double max_abs_phi() const;
+  int velocity_size() const { return nu_; }
+  int velocity_offset(int body) const { return uoff_[body]; }
+
+ private:
+  struct Entry {     // one row's Jacobian block on one dynamic body
+    int row;
+    const double* J;  // 6 values (v, omega) world axes, inside rows_
+    int body;
+  };
+  bool factorize();
+  bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x);
+  void apply_GT(const Eigen::VectorXd& mu, double* du) const;  // du = M^-1 G^T mu
+  void body_row(const Entry& e, double g[6]) const;            // G row block in u coordinates
+
+  const Model& model_;
+  int m_ = 0, nu_ = 0;
+  std::vector<int> uoff_;                  // velocity offset per body, -1 if not dynamic
+  std::vector<int> row_offset_;            // first row of each constraint
+  std::vector<ConstraintRow> rows_;
+  std::vector<std::vector<Entry>> per_body_;
+  std::vector<std::pair<int, int>> pairs_;  // (i, j), i >= j, in assembly order
+  std::vector<int> sparse_index_;           // value index in S_ per pair
+  std::vector<int> diag_index_;
+  std::vector<Mat3> R_;                    // rotation of each body at the last evaluation
+  Eigen::MatrixXd Sd_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::SparseMatrix<double> Ss_;
+  std::unique_ptr<Eigen::CholmodSimplicialLDLT<Eigen::SparseMatrix<double>>> chol_;
+  Eigen::VectorXd rhs_, lambda_, mu_;
+};
+
+}  // namespace offdyn
