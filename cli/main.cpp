@@ -105,6 +105,8 @@ int run_cli(int argc, char** argv) {
   run->add_option("--t-end", t_end, "override the duration of the dynamic stages (0: statics only)")
       ->check(CLI::NonNegativeNumber);
   run->add_flag("--quiet,-q", quiet, "no progress report");
+  bool force = false;
+  run->add_flag("--force", force, "run even if the fixed time step is above the stability limit");
 
   auto* validate = app.add_subcommand("validate", "check a scene and every case in it without running");
   add_common(validate, val_c);
@@ -166,6 +168,7 @@ int run_cli(int argc, char** argv) {
   if (!model) return kInvalid;
   RunOptions opt;
   opt.quiet = quiet;
+  opt.force = force;
   opt.scene_file = run_c.scene;
   opt.case_name = run_c.case_name;
   opt.out_dir = out_dir.empty() ? std::filesystem::path("results") /

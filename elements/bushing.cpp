@@ -3,6 +3,7 @@
 // Translation is measured in body1 axes; relative rotation is the rotation
 // vector of the relative quaternion from its initial value (exact for any
 // angle about one axis, linear coupling for small rotations).
+#include <algorithm>
 #include <cmath>
 
 #include "elements/elements.hpp"
@@ -56,6 +57,10 @@ class Bushing : public ForceElement {
             {"rotation", 3, "rad", "relative rotation vector, body1 axes"}};
   }
   std::vector<int> bodies() const override { return {p1.body, p2.body}; }
+  std::vector<StiffnessEstimate> stiffness() const override {
+    return {{std::max({k[0], k[1], k[2]}), std::max({c[0], c[1], c[2]}), p1.body, p2.body, false},
+            {std::max({k[3], k[4], k[5]}), std::max({c[3], c[4], c[5]}), p1.body, p2.body, true}};
+  }
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {

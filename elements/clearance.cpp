@@ -39,6 +39,7 @@ class Clearance : public ForceElement {
             {"extension", 1, "m", "displacement d of 'to' from 'from' along the axis, minus offset"}};
   }
   std::vector<int> bodies() const override { return {a.body, b.body}; }
+  std::vector<StiffnessEstimate> stiffness() const override { return {{k, c, a.body, b.body}}; }
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {

@@ -57,6 +57,11 @@ class Contact : public ForceElement {
             {"points_in_contact", 1, "-", "number of points pressing on the plane"}};
   }
   std::vector<int> bodies() const override { return {body, surface}; }
+  // All points touching at once: n k on the body.
+  std::vector<StiffnessEstimate> stiffness() const override {
+    const double n = double(points.size());
+    return {{n * k, n * c, body, surface}};
+  }
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {

@@ -60,6 +60,14 @@ class Rope : public ForceElement {
             {"unstretched_length", 1, "m", "L = length + payout(t)"},
             {"stiffness", 1, "N/m", "current EA/L"}};
   }
+  // Each segment with all the rope's stiffness EA/L at its unpaid length,
+  // times parts^2 (n falls in series with the load).
+  std::vector<StiffnessEstimate> stiffness() const override {
+    std::vector<StiffnessEstimate> s;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i)
+      s.push_back({parts[i] * parts[i] * EA / length, parts[i] * parts[i] * c, path[i].body, path[i + 1].body});
+    return s;
+  }
   std::vector<int> bodies() const override {
     std::vector<int> b;
     for (const auto& p : path) b.push_back(p.body);

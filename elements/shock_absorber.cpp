@@ -36,6 +36,7 @@ class ShockAbsorber : public ForceElement {
             {"extension", 1, "m", "stroke x_bar = length - free length"}};
   }
   std::vector<int> bodies() const override { return {a.body, b.body}; }
+  std::vector<StiffnessEstimate> stiffness() const override { return {{law.c, damping, a.body, b.body}}; }
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {

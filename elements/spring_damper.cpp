@@ -48,6 +48,7 @@ class SpringDamper : public ForceElement {
             {"length", 1, "m", "distance between the points"}};
   }
   std::vector<int> bodies() const override { return {a.body, b.body}; }
+  std::vector<StiffnessEstimate> stiffness() const override { return {{k, c, a.body, b.body}}; }
 };
 
 void build(const ParamReader& r, ModelBuilder& bld) {

@@ -52,6 +52,14 @@ class Loads {
   BodyLoad* loads_;
 };
 
+// A spring of the element for the time-step advice: stiffness k (N/m, or
+// N m/rad when rotational) and damping c between two bodies.
+struct StiffnessEstimate {
+  double k = 0, c = 0;
+  int body_a = 0, body_b = 0;
+  bool rotational = false;
+};
+
 class ForceElement {
  public:
   virtual ~ForceElement() = default;
@@ -60,6 +68,8 @@ class ForceElement {
   virtual std::vector<ChannelSpec> channels() const = 0;
   // Bodies whose state the element reads (sparsity for implicit solvers).
   virtual std::vector<int> bodies() const = 0;
+  // Its stiffest springs, for the stability limit of explicit solvers (none by default).
+  virtual std::vector<StiffnessEstimate> stiffness() const { return {}; }
 
   std::string name;
   std::string type;

@@ -35,6 +35,9 @@ class Integrator {
                                       double t_end, double dt_out, OutputSink& sink,
                                       SolverStats& stats) = 0;
   virtual std::string describe() const = 0;  // "rk4 dt=0.001"
+  // Fixed step and the method's stability bound on |lambda| dt (0: adaptive or implicit).
+  virtual double fixed_step() const { return 0; }
+  virtual double stability_bound() const { return 0; }
 };
 
 // Output times t0 + k*dt_out up to and including t_end (no tiny last interval).

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/integrator.hpp"
+#include "engine/stability.hpp"
 #include "engine/system.hpp"
 
 namespace offdyn {
@@ -149,9 +150,31 @@ class ResultWriter : public OutputSink {
   long rows_ = 0;
 };
 
+// Refuses a fixed step above the stability limit of the stiffest element.
+bool step_is_stable(const Model& model, bool force) {
+  const auto limits = stability_limits(model);
+  if (limits.empty()) return true;
+  const StabilityLimit& worst = limits.front();
+  bool ok = true;
+  for (const auto& st : model.stages) {
+    const double dt = st.solver->fixed_step(), bound = st.solver->stability_bound();
+    if (!(dt > 0 && bound > 0) || worst.lambda * dt <= bound) continue;
+    const double limit = bound / worst.lambda;
+    std::fprintf(stderr,
+                 "offdyn: %s: %s: dt = %g s is above the stability limit %.3g s set by element '%s' "
+                 "(k = %.3g, mass or inertia %.3g, |lambda| = %.3g 1/s). Use dt <= %.2g s, an adaptive solver "
+                 "(dopri5), or --force to run anyway.\n",
+                 force ? "warning" : "error", st.pointer.c_str(), dt, limit, worst.element.c_str(), worst.k,
+                 worst.mass, worst.lambda, 0.5 * limit);
+    ok = false;
+  }
+  return ok || force;
+}
+
 }  // namespace
 
 int run_model(const Model& model, const RunOptions& opt) {
+  if (!step_is_stable(model, opt.force)) return 2;
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
   if (ec) {

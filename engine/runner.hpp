@@ -11,11 +11,13 @@ namespace offdyn {
 struct RunOptions {
   std::filesystem::path out_dir;
   bool quiet = false;
+  bool force = false;  // run even if a fixed step is above the stability limit
   std::string scene_file;
   std::string case_name;
 };
 
-// Exit code: 0 success, 3 analysis failed (message on stderr, results kept).
+// Exit code: 0 success, 2 a fixed step above the stability limit (unless
+// force), 3 analysis failed (message on stderr, results kept).
 int run_model(const Model& model, const RunOptions& opt);
 
 }  // namespace offdyn

@@ -45,6 +45,11 @@ class Rk4 : public Integrator {
     return {true, t_end, {}};
   }
 
+  double fixed_step() const override { return dt_; }
+  // RK4's stability region reaches 2.83 along the imaginary axis and 2.79 along
+  // the negative real axis; 2.78 covers an oscillator with any damping ratio.
+  double stability_bound() const override { return 2.78; }
+
   std::string describe() const override {
     std::ostringstream s;
     s << "rk4 dt=" << dt_;

@@ -107,7 +107,12 @@ TEST(Cli, DivergingRunExitsThreeAndKeepsPartialResults) {
     "analysis": [ { "type": "dynamic", "t_end": 5, "solver": { "type": "rk4", "dt": 3e-4 } } ],
     "output": { "dt": 0.0009 } })");
   const std::string out = testing::TempDir() + "/cli_diverge";
-  const Result r = run_offdyn("run " + scene + " --quiet --out " + out);
+  // Without --force the step is refused before the run, naming the spring.
+  const Result refused = run_offdyn("run " + scene + " --quiet --out " + out);
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.output.find("stability limit"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("element 'k'"), std::string::npos) << refused.output;
+  const Result r = run_offdyn("run " + scene + " --quiet --force --out " + out);
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_NE(r.output.find("diverged at t ="), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("body 'fast'"), std::string::npos) << r.output;

@@ -90,3 +90,24 @@ TEST(Quaternion, NormStaysOneAfterProjection) {
   for (const auto& y : r.rec.y)
     EXPECT_NEAR(std::sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6]), 1.0, 1e-14);
 }
+
+#include "engine/stability.hpp"
+
+TEST(StabilityAdvice, FastestSpringIsNamed) {
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "a", "type": "point_mass", "mass": 4, "position": [1, 0, 0] },
+                { "name": "b", "type": "rigid", "mass": 1, "inertia": [0.5, 1, 1], "position": [2, 0, 0] } ],
+    "forces": [ { "name": "soft", "type": "spring_damper", "from": [0, 0, 0], "to": "a", "stiffness": 100 },
+                { "name": "stiff", "type": "spring_damper", "from": "a", "to": "b", "stiffness": 8e4 },
+                { "name": "twist", "type": "bushing", "body1": "ground", "body2": "b", "stiffness": [0, 0, 0, 50, 0, 0] },
+                { "name": "viscous", "type": "spring_damper", "from": [0, 0, 0], "to": "b", "stiffness": 0, "damping": 500 } ] })");
+  const auto limits = stability_limits(*m);
+  ASSERT_EQ(limits.size(), 4u);
+  // Reduced mass 4*1/5 = 0.8 kg: omega = sqrt(8e4/0.8) = 316.2; damping c/m = 500 (overdamped dashpot).
+  EXPECT_EQ(limits[0].element, "viscous");
+  EXPECT_NEAR(limits[0].lambda, 500, 1e-9);
+  EXPECT_EQ(limits[1].element, "stiff");
+  EXPECT_NEAR(limits[1].lambda, std::sqrt(1e5), 1e-9);
+  EXPECT_NEAR(limits[2].lambda, 10, 1e-12);  // twist: sqrt(50 / 0.5)
+  EXPECT_NEAR(limits[3].lambda, 5, 1e-12);   // soft: sqrt(100 / 4)
+}
