@@ -2,8 +2,10 @@
 // Exit codes: 0 success, 2 invalid scene or arguments, 3 analysis failed.
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <sstream>
 
 #include "cli/setup.hpp"
+#include "engine/compare.hpp"
 #include "engine/plugin.hpp"
 #include "engine/runner.hpp"
 #include "engine/scene.hpp"
@@ -112,6 +114,17 @@ int run_cli(int argc, char** argv) {
   add_common(validate, val_c);
   validate->add_flag("--channels", channels, "also list the output channels the scene offers");
 
+  auto* compare = app.add_subcommand("compare", "run a scene with several solvers and compare cost and results");
+  Common cmp_c;
+  add_common(compare, cmp_c);
+  std::string solvers_arg, reference_arg, cmp_out;
+  std::vector<std::string> cmp_channels;
+  compare->add_option("--solvers", solvers_arg, "comma-separated solvers with settings, e.g. rk4:dt=1e-3,dopri5:rtol=1e-6")
+      ->required();
+  compare->add_option("--reference", reference_arg, "the reference run (default dopri5:rtol=1e-10:atol=1e-12)");
+  compare->add_option("--channel", cmp_channels, "channel or column to compare (repeatable; default: the scene's outputs)");
+  compare->add_option("--out", cmp_out, "folder for compare.csv (default results/SCENE-compare)");
+
   auto* list = app.add_subcommand("list", "list the registered element types and their parameters");
   list->add_flag("--markdown", markdown, "write the Markdown reference (docs/elements.md)");
   list->add_option("--plugin", list_plugins, "also load element types from a shared library");
@@ -154,6 +167,35 @@ int run_cli(int argc, char** argv) {
       std::cerr << "offdyn: " << val_c.scene << " is valid (" << cases.size()
                 << (cases.size() == 1 ? " configuration" : " configurations, base and cases") << ")\n";
     return ok ? kOk : kInvalid;
+  }
+
+  if (*compare) {
+    if (!load_plugins(cmp_c.plugins, reg)) return kInvalid;
+    SceneFile scene;
+    if (!open_scene(cmp_c, reg, scene)) return kInvalid;
+    Diagnostics diag;
+    CompareOptions co;
+    std::stringstream list_in(solvers_arg);
+    for (std::string item; std::getline(list_in, item, ',');) {
+      SolverSpec spec;
+      if (parse_solver_spec(item, spec, diag)) co.solvers.push_back(spec);
+    }
+    if (!reference_arg.empty()) {
+      co.reference = {};
+      parse_solver_spec(reference_arg, co.reference, diag);
+    }
+    json doc;
+    diag.set_case(cmp_c.case_name);
+    if (!diag.ok() || !apply_case(scene.doc, cmp_c.case_name, doc, diag)) {
+      std::cerr << diag.format(cmp_c.scene, scene.map);
+      return kInvalid;
+    }
+    co.channels = cmp_channels;
+    co.out_dir = cmp_out.empty() ? std::filesystem::path("results") / (scene.path.stem().string() + "-compare")
+                                 : std::filesystem::path(cmp_out);
+    const int rc = compare_solvers(doc, reg, scene.path.parent_path(), co, std::cout, std::cerr);
+    std::cerr << "offdyn: wrote " << (co.out_dir / "compare.csv").string() << '\n';
+    return rc;
   }
 
   // run

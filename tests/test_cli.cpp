@@ -153,3 +153,21 @@ TEST(Cli, ListAndSchema) {
   EXPECT_EQ(s.code, 0);
   EXPECT_NO_THROW(nlohmann::json::parse(s.output));
 }
+
+TEST(Cli, CompareRunsEverySolverAgainstAReference) {
+  const std::string out = testing::TempDir() + "/cli_compare";
+  const Result r = run_offdyn("compare " + src("models/examples/snap_load.json") +
+                              " --solvers rk4:dt=1e-4,dopri5:rtol=1e-7 --channel hoist.tension --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("reference dopri5:rtol=1e-10:atol=1e-12"), std::string::npos) << r.output;
+  const std::string csv = read(out + "/compare.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);  // header, reference, two solvers
+  // rk4 at 1e-4 s is within 1 N of the reference on a 210 kN peak.
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line), std::getline(lines, line), std::getline(lines, line);
+  EXPECT_EQ(line.rfind("rk4:dt=0.0001,1,", 0), 0u) << line;
+  EXPECT_LT(std::stod(line.substr(line.rfind(',') + 1)), 1.0);
+  EXPECT_EQ(run_offdyn("compare " + src("models/examples/snap_load.json") + " --solvers rk4:dt=abc").code, 2);
+  EXPECT_EQ(run_offdyn("compare " + src("models/examples/snap_load.json") + " --solvers rk9").code, 2);
+}

@@ -1,0 +1,189 @@
+#include "engine/compare.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "engine/integrator.hpp"
+#include "engine/scene.hpp"
+#include "engine/system.hpp"
+
+namespace offdyn {
+namespace {
+
+struct RunRecord {
+  std::string label;
+  bool ok = true;
+  std::string message;
+  SolverStats stats;
+  double wall = 0;
+  std::vector<std::vector<double>> rows;  // per output time, the compared columns
+};
+
+class Collector : public OutputSink {
+ public:
+  Collector(System& sys, std::vector<const Channel*> channels, std::vector<int> keep, int width)
+      : sys_(sys), channels_(std::move(channels)), keep_(std::move(keep)), row_(width) {}
+  void sample(double t, const double* y) override {
+    sys_.sample(t, y, channels_, row_.data());
+    std::vector<double> r;
+    for (int k : keep_) r.push_back(row_[k]);
+    rows.push_back(std::move(r));
+  }
+  std::vector<std::vector<double>> rows;
+
+ private:
+  System& sys_;
+  std::vector<const Channel*> channels_;
+  std::vector<int> keep_;
+  std::vector<double> row_;
+};
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << std::setprecision(4) << v;
+  return s.str();
+}
+
+}  // namespace
+
+std::string SolverSpec::label() const {
+  std::ostringstream s;
+  s << type;
+  for (const auto& [k, v] : settings) s << ':' << k << '=' << v;
+  return s.str();
+}
+
+bool parse_solver_spec(const std::string& text, SolverSpec& out, Diagnostics& diag) {
+  std::istringstream in(text);
+  std::string part;
+  std::getline(in, out.type, ':');
+  while (std::getline(in, part, ':')) {
+    const auto eq = part.find('=');
+    char* end = nullptr;
+    const double v = eq == std::string::npos ? 0 : std::strtod(part.c_str() + eq + 1, &end);
+    if (eq == std::string::npos || end == part.c_str() + eq + 1 || *end != 0) {
+      diag.error("", "--solvers: bad setting '" + part + "' in '" + text + "'", part, "key=number, e.g. rk4:dt=1e-3");
+      return false;
+    }
+    out.settings.push_back({part.substr(0, eq), v});
+  }
+  return !out.type.empty();
+}
+
+int compare_solvers(const json& scene, const Registry& reg, const std::filesystem::path& base_dir,
+                    const CompareOptions& opt, std::ostream& table, std::ostream& err) {
+  std::vector<SolverSpec> specs = opt.solvers;
+  specs.insert(specs.begin(), opt.reference);
+  std::vector<RunRecord> runs;
+  std::vector<std::string> names;
+  for (std::size_t r = 0; r < specs.size(); ++r) {
+    const SolverSpec& spec = specs[r];
+    json doc = scene;
+    Diagnostics diag;
+    Overrides o;
+    o.solver = spec.type;
+    apply_overrides(doc, o, reg, diag);
+    for (auto& st : doc["analysis"])
+      if (st.is_object() && st.value("type", json("")) == "dynamic")
+        for (const auto& [k, v] : spec.settings) st["solver"][k] = v;
+    auto model = diag.ok() ? compile_scene(doc, reg, diag, base_dir) : nullptr;
+    if (!model) {
+      err << "offdyn compare: " << spec.label() << ":\n" << diag.format("scene", SourceMap());
+      return 2;
+    }
+    // The compared columns, the same for every run (the scene is the same).
+    std::vector<const Channel*> chans;
+    std::vector<int> keep;
+    int width = 0;
+    const std::vector<std::string> wanted = opt.channels.empty() ? model->output_channels : opt.channels;
+    std::vector<std::string> local_names;
+    for (const auto& c : model->channels) {
+      const auto cols = column_names(c);
+      bool used = false;
+      for (std::size_t j = 0; j < cols.size(); ++j) {
+        const bool want = wanted.empty() ? true
+                          : std::find(wanted.begin(), wanted.end(), c.name) != wanted.end() ||
+                                std::find(wanted.begin(), wanted.end(), cols[j]) != wanted.end();
+        if (want) keep.push_back(width + int(j)), local_names.push_back(cols[j]), used = true;
+      }
+      if (used) chans.push_back(&c), width += c.size;
+    }
+    if (local_names.empty()) {
+      err << "offdyn compare: none of the channels asked for exists in the scene\n";
+      return 2;
+    }
+    names = local_names;
+    RunRecord rec;
+    rec.label = r == 0 ? "reference " + spec.label() : spec.label();
+    System sys(*model);
+    std::vector<double> y = sys.initial_state();
+    Collector sink(sys, chans, keep, width);
+    const auto t0 = std::chrono::steady_clock::now();
+    double t = 0;
+    for (const auto& st : model->stages) {
+      SolverStats s;
+      const IntegrationResult res = st.solver->integrate(sys, y, t, t + st.t_end, model->output_dt, sink, s);
+      rec.stats.steps += s.steps, rec.stats.rhs_evaluations += s.rhs_evaluations;
+      rec.stats.rejected_steps += s.rejected_steps, rec.stats.jacobians += s.jacobians;
+      t += st.t_end;
+      if (!res.ok) {
+        rec.ok = false, rec.message = res.message;
+        break;
+      }
+    }
+    rec.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    rec.rows = std::move(sink.rows);
+    if (r == 0 && !rec.ok) {
+      err << "offdyn compare: the reference run failed: " << rec.message << '\n';
+      return 3;
+    }
+    runs.push_back(std::move(rec));
+  }
+  // Largest deviation of each column from the reference, over the common output times.
+  const RunRecord& ref = runs[0];
+  std::vector<double> range(names.size(), 0.0);
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto& row : ref.rows) lo = std::min(lo, row[j]), hi = std::max(hi, row[j]);
+    range[j] = hi - lo;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(opt.out_dir, ec);
+  std::ofstream csv(opt.out_dir / "compare.csv");
+  csv << "solver,ok,wall_seconds,steps,rhs_evaluations,rejected_steps,jacobians";
+  for (const auto& n : names) csv << ",max_dev." << n;
+  csv << '\n' << std::setprecision(10);
+  table << std::left << std::setw(42) << "solver" << std::right << std::setw(10) << "wall s" << std::setw(10)
+        << "steps" << std::setw(12) << "rhs evals" << std::setw(8) << "jacs";
+  for (const auto& n : names) table << "  " << std::setw(std::max<int>(14, int(n.size()))) << n;
+  table << '\n';
+  bool all_ok = true;
+  for (const auto& run : runs) {
+    table << std::left << std::setw(42) << run.label << std::right << std::setw(10) << fmt(run.wall)
+          << std::setw(10) << run.stats.steps << std::setw(12) << run.stats.rhs_evaluations << std::setw(8)
+          << run.stats.jacobians;
+    csv << run.label << ',' << (run.ok ? 1 : 0) << ',' << run.wall << ',' << run.stats.steps << ','
+        << run.stats.rhs_evaluations << ',' << run.stats.rejected_steps << ',' << run.stats.jacobians;
+    for (std::size_t j = 0; j < names.size(); ++j) {
+      double dev = 0;
+      const std::size_t n = std::min(run.rows.size(), ref.rows.size());
+      for (std::size_t i = 0; i < n; ++i) dev = std::max(dev, std::abs(run.rows[i][j] - ref.rows[i][j]));
+      if (!run.ok) dev = NAN;
+      std::string cell = run.ok ? fmt(dev) : "failed";
+      if (run.ok && range[j] > 0) cell += " (" + fmt(100 * dev / range[j]) + "%)";
+      table << "  " << std::setw(std::max<int>(14, int(names[j].size()))) << cell;
+      csv << ',' << dev;
+    }
+    table << '\n';
+    csv << '\n';
+    if (!run.ok) table << "    failed: " << run.message << '\n', all_ok = false;
+  }
+  table << "deviation: largest |difference| from the reference run over the output times (and in % of the "
+           "reference's range)\n";
+  return all_ok ? 0 : 3;
+}
+
+}  // namespace offdyn
