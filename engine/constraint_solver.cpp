@@ -163,6 +163,17 @@ void ConstraintSolver::apply_GT(const Eigen::VectorXd& mu, double* du) const {
   }
 }
 
+void ConstraintSolver::transpose_times(const double* mu, double* out) const {
+  std::fill(out, out + nu_, 0.0);
+  double g[6];
+  for (const auto& list : per_body_)
+    for (const auto& e : list) {
+      body_row(e, g);
+      const int n = model_.bodies[e.body].kind == BodyKind::Rigid ? 6 : 3;
+      for (int i = 0; i < n; ++i) out[uoff_[e.body] + i] += g[i] * mu[e.row];
+    }
+}
+
 void ConstraintSolver::velocity_residual(const double* u, double* out) const {
   for (int r = 0; r < m_; ++r) out[r] = rows_[r].rate;
   double g[6];

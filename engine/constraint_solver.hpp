@@ -32,6 +32,8 @@ class ConstraintSolver {
   bool accelerations(const double* u, double* acc, double alpha, double beta);
   // du = -M^-1 G^T S^-1 r for a residual r (size rows()), at the last evaluation.
   bool correction(const double* r, double* du);
+  // out = G^T mu in velocity coordinates (no mass matrix), at the last evaluation.
+  void transpose_times(const double* mu, double* out) const;
   // Phi' = G u + rate for the last evaluation.
   void velocity_residual(const double* u, double* out) const;
 

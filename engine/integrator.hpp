@@ -40,6 +40,25 @@ class Integrator {
   virtual double stability_bound() const { return 0; }
 };
 
+struct StaticResult {
+  bool ok = true;
+  int iterations = 0;        // Newton iterations over all load steps
+  int load_steps = 0;
+  double force_residual = 0;  // largest |f - G^T lambda| at the end [N, N m]
+  double constraint_residual = 0;
+  bool relaxed = false;       // dynamic relaxation was needed
+  std::string message;
+};
+
+// A static stage: finds q with f(q, t) - G^T lambda = 0, Phi(q, t) = 0,
+// leaving y at the equilibrium (velocities zero) and t at the stage's end.
+class StaticSolver {
+ public:
+  virtual ~StaticSolver() = default;
+  virtual StaticResult solve(System& sys, std::vector<double>& y, double& t) = 0;
+  virtual std::string describe() const = 0;
+};
+
 // Output times t0 + k*dt_out up to and including t_end (no tiny last interval).
 std::vector<double> output_times(double t0, double t_end, double dt_out);
 

@@ -14,6 +14,7 @@
 namespace offdyn {
 
 class Integrator;
+class StaticSolver;
 
 // One output channel: a body quantity or a slot of an element's outputs.
 struct Channel {
@@ -30,7 +31,8 @@ struct Stage {
   enum class Kind { Dynamic, Static } kind = Kind::Dynamic;
   double t_end = 0;
   std::string solver_type;
-  std::shared_ptr<Integrator> solver;
+  std::shared_ptr<Integrator> solver;          // dynamic stages
+  std::shared_ptr<StaticSolver> static_solver;  // static stages
   std::string pointer;
 };
 

@@ -24,6 +24,8 @@ const char* category_section(Category c);  // scene key: "bodies", "motions", ..
 
 using BuildFn = std::function<void(const ParamReader&, ModelBuilder&)>;
 using SolverFn = std::function<std::shared_ptr<Integrator>(const ParamReader&)>;
+class StaticSolver;
+using StaticFn = std::function<std::shared_ptr<StaticSolver>(const ParamReader&)>;
 
 struct TypeInfo {
   std::string name;
@@ -32,7 +34,8 @@ struct TypeInfo {
   std::vector<ParamSpec> params;      // without "name" and "type": added by the registry
   std::vector<ChannelSpec> outputs;   // documented output channels
   BuildFn build;                      // bodies, motions, forces, joints, assemblies
-  SolverFn make_solver;               // solvers
+  SolverFn make_solver;               // time integrators
+  StaticFn make_static;               // static solvers
   std::string origin = "built-in";    // or the plugin path
   int pass = 0;                       // items of pass 1 are built after pass 0 (drivers after joints)
 };

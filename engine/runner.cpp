@@ -150,6 +150,21 @@ class ResultWriter : public OutputSink {
   long rows_ = 0;
 };
 
+// static.json: every column of every channel at the equilibrium.
+void write_static(System& sys, double t, const std::vector<double>& y, const std::filesystem::path& dir) {
+  const Model& m = sys.model();
+  std::vector<const Channel*> all;
+  int width = 0;
+  for (const auto& c : m.channels) all.push_back(&c), width += c.size;
+  std::vector<double> row(width);
+  sys.sample(t, y.data(), all, row.data());
+  nlohmann::json out = nlohmann::json::object();
+  int col = 0;
+  for (const Channel* c : all)
+    for (const auto& name : column_names(*c)) out[name] = row[col++];
+  std::ofstream(dir / "static.json") << out.dump(2) << '\n';
+}
+
 // Refuses a fixed step above the stability limit of the stiffest element.
 bool step_is_stable(const Model& model, bool force) {
   const auto limits = stability_limits(model);
@@ -157,6 +172,7 @@ bool step_is_stable(const Model& model, bool force) {
   const StabilityLimit& worst = limits.front();
   bool ok = true;
   for (const auto& st : model.stages) {
+    if (!st.solver) continue;
     const double dt = st.solver->fixed_step(), bound = st.solver->stability_bound();
     if (!(dt > 0 && bound > 0) || worst.lambda * dt <= bound) continue;
     const double limit = bound / worst.lambda;
@@ -201,7 +217,28 @@ int run_model(const Model& model, const RunOptions& opt) {
   std::string failure;
   const auto wall0 = Clock::now();
   for (const auto& st : model.stages) {
-    if (st.kind != Stage::Kind::Dynamic || st.t_end <= 0) continue;
+    if (st.kind == Stage::Kind::Static) {
+      const auto t0 = Clock::now();
+      const StaticResult r = st.static_solver->solve(sys, y, t);
+      stages.push_back({{"type", "static"},
+                        {"solver", st.static_solver->describe()},
+                        {"t", t},
+                        {"iterations", r.iterations},
+                        {"load_steps", r.load_steps},
+                        {"force_residual", r.force_residual},
+                        {"constraint_residual", r.constraint_residual},
+                        {"dynamic_relaxation", r.relaxed},
+                        {"wall_seconds", seconds_since(t0)},
+                        {"ok", r.ok}});
+      write_static(sys, t, y, opt.out_dir);
+      if (!r.ok) {
+        failure = "static stage " + st.pointer + ": " + r.message;
+        code = 3;
+        break;
+      }
+      continue;
+    }
+    if (st.t_end <= 0) continue;
     SolverStats stats;
     const auto t0 = Clock::now();
     IntegrationResult r = st.solver->integrate(sys, y, t, t + st.t_end, model.output_dt, writer, stats);

@@ -14,7 +14,11 @@ const std::vector<ParamSpec>& analysis_fields() {
       param("type", PType::Choice, "kind of stage").one_of({"dynamic", "static"}).req(),
       param("t_end", PType::Number, "end time of a dynamic stage").u("s").ge(0).def(10.0),
       param("solver", PType::Object, "time integrator: {\"type\": NAME, settings...}; default dopri5"),
-      param("tolerance", PType::Number, "residual tolerance of a static stage").gt(0).def(1e-6)};
+      param("tolerance", PType::Number, "static: largest residual force as a fraction of the total weight").gt(0).def(1e-6),
+      param("load_steps", PType::Integer, "static: gravity ramped over this many steps").ge(1).def(1),
+      param("time", PType::Number, "static: motions evaluated at t + time*i/load_steps (staged displacements)").u("s").ge(0).def(0.0),
+      param("max_iterations", PType::Integer, "static: Newton iterations per load step").ge(1).def(50),
+      param("relaxation", PType::Bool, "static: dynamic relaxation when Newton stalls").def(true)};
   return f;
 }
 
@@ -303,8 +307,20 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
     stage.pointer = ptr;
     const std::string kind = string_or(st, "type", "dynamic");
     if (kind == "static") {
-      diag.error(ptr + "/type", "static analysis is not available in this version", "\"static\"",
-                 "\"dynamic\"");
+      const TypeInfo* t = reg.find(Category::Solver, "static");
+      if (!t || !t->make_static) {
+        diag.error(ptr + "/type", "this build has no static solver", "\"static\"", "\"dynamic\"");
+        continue;
+      }
+      json settings = {{"type", "static"}};
+      for (const auto& p : t->params)
+        if (st.contains(p.name)) settings[p.name] = st[p.name];
+      Diagnostics quiet;  // the stage's keys were checked above
+      const auto specs = scene_params(*t);
+      stage.kind = Stage::Kind::Static;
+      stage.solver_type = "static";
+      stage.static_solver = t->make_static(ParamReader(settings, ptr, specs, params, quiet, "static stage"));
+      model->stages.push_back(std::move(stage));
       continue;
     }
     double t_end = 10.0;

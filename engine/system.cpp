@@ -12,6 +12,9 @@ System::System(const Model& model) : model_(model) {
   ws_.loads.resize(model.bodies.size());
   ws_.outputs.assign(model.output_size, 0.0);
   ydot_scratch_.assign(model.state_size, 0.0);
+  uoff_.assign(model.bodies.size(), -1);
+  for (std::size_t b = 0; b < model.bodies.size(); ++b)
+    if (model.bodies[b].dynamic()) uoff_[b] = nu_, nu_ += model.bodies[b].kind == BodyKind::Rigid ? 6 : 3;
   if (!model.constraints.empty()) {
     constraints_ = std::make_unique<ConstraintSolver>(model);
     const int nu = constraints_->velocity_size();
@@ -23,7 +26,7 @@ void System::gather_velocities(const double* y) {
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     const BodyDef& b = model_.bodies[i];
     if (!b.dynamic()) continue;
-    const int o = constraints_->velocity_offset(int(i));
+    const int o = velocity_offset(int(i));
     const double* s = y + b.state_offset;
     const int vo = b.kind == BodyKind::Rigid ? rl::v : pl::v;
     for (int j = 0; j < 3; ++j) u_[o + j] = s[vo + j];
@@ -103,19 +106,37 @@ void System::kinematics(double t, const double* y) {
   }
 }
 
-void System::rhs(double t, const double* y, double* ydot) {
-  ++rhs_count_;
+void System::static_forces(double t, const double* y, double* f) {
   kinematics(t, y);
+  apply_loads(t);
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     const BodyDef& b = model_.bodies[i];
-    ws_.loads[i].force = b.dynamic() ? Vec3(b.mass * model_.gravity) : Vec3::Zero();
+    if (!b.dynamic()) continue;
+    double* fi = f + velocity_offset(int(i));
+    for (int j = 0; j < 3; ++j) fi[j] = ws_.loads[i].force[j];
+    if (b.kind != BodyKind::Rigid) continue;
+    const Vec3 tau = ws_.kin[i].R.transpose() * ws_.loads[i].moment;  // body axes, like omega
+    for (int j = 0; j < 3; ++j) fi[3 + j] = tau[j];
+  }
+}
+
+void System::apply_loads(double t) {
+  for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+    const BodyDef& b = model_.bodies[i];
+    ws_.loads[i].force = b.dynamic() ? Vec3(gravity_scale_ * b.mass * model_.gravity) : Vec3::Zero();
     ws_.loads[i].moment.setZero();
   }
   const EvalContext ctx(t, ws_.kin.data());
   Loads loads(ws_.loads.data());
   for (std::size_t e = 0; e < model_.forces.size(); ++e)
     model_.forces[e]->apply(ctx, loads, ws_.outputs.data() + model_.force_output_offset[e]);
+}
 
+void System::rhs(double t, const double* y, double* ydot) {
+  ++rhs_count_;
+  kinematics(t, y);
+  apply_loads(t);
+  const EvalContext ctx(t, ws_.kin.data());
   // Unconstrained accelerations a0 = M^-1 f (Euler's equations for rotation).
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     const BodyDef& b = model_.bodies[i];
@@ -134,7 +155,7 @@ void System::rhs(double t, const double* y, double* ydot) {
     for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
       const BodyDef& b = model_.bodies[i];
       if (!b.dynamic()) continue;
-      const int o = constraints_->velocity_offset(int(i));
+      const int o = velocity_offset(int(i));
       for (int j = 0; j < 3; ++j) acc_[o + j] = ws_.kin[i].a[j];
       if (b.kind == BodyKind::Rigid)
         for (int j = 0; j < 3; ++j) acc_[o + 3 + j] = ws_.kin[i].alpha[j];
@@ -149,7 +170,7 @@ void System::rhs(double t, const double* y, double* ydot) {
     for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
       const BodyDef& b = model_.bodies[i];
       if (!b.dynamic()) continue;
-      const int o = constraints_->velocity_offset(int(i));
+      const int o = velocity_offset(int(i));
       ws_.kin[i].a = Vec3(acc_[o], acc_[o + 1], acc_[o + 2]);
       if (b.kind == BodyKind::Rigid) ws_.kin[i].alpha = Vec3(acc_[o + 3], acc_[o + 4], acc_[o + 5]);
     }
@@ -213,7 +234,7 @@ void System::project(double t, double* y) {
     for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
       const BodyDef& b = model_.bodies[i];
       if (!b.dynamic()) continue;
-      const double* d = du_.data() + constraints_->velocity_offset(int(i));
+      const double* d = du_.data() + velocity_offset(int(i));
       double* s = y + b.state_offset;
       for (int j = 0; j < 3; ++j) s[j] += d[j];  // r is first in both layouts
       if (b.kind != BodyKind::Rigid) continue;
@@ -233,7 +254,7 @@ void System::project(double t, double* y) {
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     const BodyDef& b = model_.bodies[i];
     if (!b.dynamic()) continue;
-    const double* d = du_.data() + constraints_->velocity_offset(int(i));
+    const double* d = du_.data() + velocity_offset(int(i));
     double* s = y + b.state_offset;
     const int vo = b.kind == BodyKind::Rigid ? rl::v : pl::v;
     for (int j = 0; j < 3; ++j) s[vo + j] += d[j];

@@ -39,12 +39,22 @@ class System {
   void sample(double t, const double* y, const std::vector<const Channel*>& channels,
               double* row);
 
+  // Statics: generalised forces f(q) per velocity coordinate (force world,
+  // moment body axes for rigid bodies) with the current gravity scale.
+  void static_forces(double t, const double* y, double* f);
+  void set_gravity_scale(double s) { gravity_scale_ = s; }
+  int velocity_size() const { return nu_; }
+  int velocity_offset(int body) const { return uoff_[body]; }
+  ConstraintSolver* constraint_solver() { return constraints_.get(); }
+  void update_kinematics(double t, const double* y) { kinematics(t, y); }
+
   const Model& model() const { return model_; }
   const Workspace& workspace() const { return ws_; }
   long rhs_count() const { return rhs_count_; }
 
  private:
   void kinematics(double t, const double* y);
+  void apply_loads(double t);
   void gather_velocities(const double* y);
   void normalise_quaternions(double* y) const;
   const Model& model_;
@@ -54,6 +64,9 @@ class System {
   Workspace ws_;
   std::vector<double> ydot_scratch_;
   long rhs_count_ = 0;
+  double gravity_scale_ = 1.0;
+  std::vector<int> uoff_;
+  int nu_ = 0;
 };
 
 }  // namespace offdyn

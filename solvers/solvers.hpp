@@ -6,10 +6,12 @@ namespace offdyn {
 
 void register_rk4(Registry& reg);
 void register_dopri5(Registry& reg);
+void register_static_solver(Registry& reg);
 
 inline void register_solvers(Registry& reg) {
   register_rk4(reg);
   register_dopri5(reg);
+  register_static_solver(reg);
 }
 
 }  // namespace offdyn

@@ -151,11 +151,12 @@ TEST(Loader, HarmonicTermNeedsExactlyOneFrequency) {
 
 TEST(Loader, UnsupportedSectionsAreErrorsNotIgnored) {
   const std::string e = compile_errors(R"({ "environment": { "water": { "depth": 100 } },
-    "joints": [ { "name": "j", "type": "universal" } ], "analysis": [ { "type": "static" } ],
+    "joints": [ { "name": "j", "type": "universal" } ], "analysis": [ { "type": "static", "load_step": 2 } ],
     "outptu": {} })");
   EXPECT_NE(e.find("/environment/water: unknown key 'water'"), std::string::npos) << e;
   EXPECT_NE(e.find("/joints/0/type: unknown joint type 'universal'"), std::string::npos) << e;
-  EXPECT_NE(e.find("/analysis/0/type: static analysis is not available"), std::string::npos) << e;
+  EXPECT_NE(e.find("/analysis/0/load_step: unknown key 'load_step'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'load_steps'"), std::string::npos) << e;
   EXPECT_NE(e.find("/outptu: unknown key 'outptu'"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'output'"), std::string::npos) << e;
 }

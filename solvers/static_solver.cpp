@@ -1,0 +1,264 @@
+// `static`: equilibrium f(q, t) - G^T lambda = 0, Phi(q, t) = 0 by Newton's
+// method on positions and multipliers (finite-difference Jacobian of the
+// forces, analytic G), with a backtracking line search, load stepping
+// (gravity ramped over `load_steps`, prescribed motions evaluated at
+// t = time * i / load_steps: the seed's staged displacements) and dynamic
+// relaxation (damped pseudo-dynamics with kinetic-energy resets) as a
+// fallback when Newton stalls.
+#include <Eigen/Dense>
+#include <cmath>
+#include <sstream>
+
+#include "engine/integrator.hpp"
+#include "engine/system.hpp"
+#include "solvers/solvers.hpp"
+
+namespace offdyn {
+namespace {
+
+namespace rl = rigid_layout;
+
+class Newton : public StaticSolver {
+ public:
+  double tolerance = 1e-6, time = 0;
+  int load_steps = 1, max_iterations = 50;
+  bool relaxation = true;
+
+  StaticResult solve(System& sys, std::vector<double>& y, double& t) override {
+    StaticResult res;
+    const Model& m = sys.model();
+    zero_velocities(m, y);
+    const double t0 = t;
+    for (int step = 1; step <= load_steps; ++step) {
+      const double f = double(step) / load_steps;
+      const double ts = t0 + f * time;
+      sys.set_gravity_scale(f);
+      ++res.load_steps;
+      bool ok = newton(sys, y, ts, res);
+      if (!ok && relaxation) {
+        res.relaxed = true;
+        relax(sys, y, ts);
+        ok = newton(sys, y, ts, res);
+      }
+      if (!ok) {
+        std::ostringstream msg;
+        msg << "no equilibrium found at load step " << step << " of " << load_steps << " (gravity x" << f
+            << ", t = " << ts << " s): residual force " << res.force_residual << " N, constraint residual "
+            << res.constraint_residual << " after " << res.iterations << " Newton iterations";
+        res.ok = false;
+        res.message = msg.str();
+        sys.set_gravity_scale(1.0);
+        return res;
+      }
+    }
+    sys.set_gravity_scale(1.0);
+    t = t0 + time;
+    return res;
+  }
+
+  std::string describe() const override {
+    std::ostringstream s;
+    s << "static newton tolerance=" << tolerance << " load_steps=" << load_steps;
+    return s.str();
+  }
+
+ private:
+  static void zero_velocities(const Model& m, std::vector<double>& y) {
+    for (const auto& b : m.bodies) {
+      if (!b.dynamic()) continue;
+      double* s = y.data() + b.state_offset;
+      const int vo = b.kind == BodyKind::Rigid ? rl::v : point_layout::v;
+      for (int j = 0; j < 3; ++j) s[vo + j] = 0;
+      if (b.kind == BodyKind::Rigid)
+        for (int j = 0; j < 3; ++j) s[rl::w + j] = 0;
+    }
+  }
+
+  // Moves the positions by dq (velocity coordinates: dr, and a small rotation in body axes).
+  static void displace(const Model& m, const System& sys, std::vector<double>& y, const double* dq, double a) {
+    for (std::size_t i = 0; i < m.bodies.size(); ++i) {
+      const BodyDef& b = m.bodies[i];
+      if (!b.dynamic()) continue;
+      const double* d = dq + sys.velocity_offset(int(i));
+      double* s = y.data() + b.state_offset;
+      for (int j = 0; j < 3; ++j) s[j] += a * d[j];
+      if (b.kind != BodyKind::Rigid) continue;
+      const Vec3 th = a * Vec3(d[3], d[4], d[5]);
+      const double ang = th.norm();
+      const Quat dq_rot = ang > 0 ? Quat(Eigen::AngleAxisd(ang, th / ang)) : Quat::Identity();
+      Quat q(s[rl::p], s[rl::p + 1], s[rl::p + 2], s[rl::p + 3]);
+      q = (q * dq_rot).normalized();
+      s[rl::p] = q.w(), s[rl::p + 1] = q.x(), s[rl::p + 2] = q.y(), s[rl::p + 3] = q.z();
+    }
+  }
+
+  // r = [f - G^T lambda; Phi]
+  void residual(System& sys, const std::vector<double>& y, double t, const Eigen::VectorXd& lambda,
+                Eigen::VectorXd& r) {
+    const int nu = sys.velocity_size();
+    sys.static_forces(t, y.data(), r.data());
+    if (ConstraintSolver* cs = sys.constraint_solver()) {
+      cs->evaluate(EvalContext(t, sys.workspace().kin.data()));
+      gt_.resize(nu);
+      cs->transpose_times(lambda.data(), gt_.data());
+      for (int i = 0; i < nu; ++i) r[i] -= gt_[i];
+      for (int k = 0; k < cs->rows(); ++k) r[nu + k] = cs->row_data()[k].phi;
+    }
+  }
+
+  double scale_of(const Model& m) const {  // the total weight (with the current gravity scale), at least 1 N
+    double w = 0;
+    for (const auto& b : m.bodies)
+      if (b.dynamic()) w += b.mass * m.gravity.norm();
+    return std::max(w, 1.0);
+  }
+
+  double merit(const Eigen::VectorXd& r, int nu, double F) const {
+    return std::sqrt(r.head(nu).squaredNorm() / (F * F) + r.tail(r.size() - nu).squaredNorm());
+  }
+
+  bool newton(System& sys, std::vector<double>& y, double t, StaticResult& res) {
+    const Model& m = sys.model();
+    const int nu = sys.velocity_size();
+    const int nc = sys.constraint_solver() ? sys.constraint_solver()->rows() : 0;
+    const int n = nu + nc;
+    Eigen::VectorXd lambda = Eigen::VectorXd::Zero(nc), r(n), r_try(n), dx(n);
+    Eigen::MatrixXd J(n, n);
+    std::vector<double> y_try = y, e(nu);
+    rotation_.assign(nu, false);
+    position_scale_ = 0;
+    for (std::size_t i = 0; i < m.bodies.size(); ++i) {
+      const BodyDef& b = m.bodies[i];
+      if (!b.dynamic()) continue;
+      const double* s = y.data() + b.state_offset;
+      position_scale_ = std::max(position_scale_, Vec3(s[0], s[1], s[2]).norm());
+      if (b.kind == BodyKind::Rigid)
+        for (int j = 3; j < 6; ++j) rotation_[sys.velocity_offset(int(i)) + j] = true;
+    }
+    residual(sys, y, t, lambda, r);
+    // Force scale of the tolerance: the total weight or the largest load at the start.
+    const double F = std::max(scale_of(m), r.head(nu).cwiseAbs().maxCoeff());
+    for (int it = 0; it < max_iterations; ++it) {
+      res.force_residual = r.head(nu).cwiseAbs().maxCoeff();
+      res.constraint_residual = nc ? r.tail(nc).cwiseAbs().maxCoeff() : 0.0;
+      if (res.force_residual <= tolerance * F && res.constraint_residual <= 1e-10) return true;
+      ++res.iterations;
+      // Jacobian: columns of q by forward differences, columns of lambda analytic (-G^T, 0).
+      for (int j = 0; j < nu; ++j) {
+        std::fill(e.begin(), e.end(), 0.0);
+        const double h = 1e-7 * (rotation_[j] ? 1.0 : std::max(1.0, position_scale_));
+        e[j] = h;
+        y_try = y;
+        displace(m, sys, y_try, e.data(), 1.0);
+        residual(sys, y_try, t, lambda, r_try);
+        J.col(j) = (r_try - r) / h;
+      }
+      if (nc) {
+        residual(sys, y, t, lambda, r);  // restores the constraint rows at y
+        Eigen::VectorXd unit = Eigen::VectorXd::Zero(nc);
+        for (int k = 0; k < nc; ++k) {
+          unit.setZero();
+          unit[k] = 1;
+          sys.constraint_solver()->transpose_times(unit.data(), gt_.data());
+          for (int i = 0; i < nu; ++i) J(i, nu + k) = -gt_[i];
+          J.block(nu, nu + k, nc, 1).setZero();
+        }
+      }
+      // Least-norm solution: free mechanisms (a spinning rod) make J singular.
+      dx = -J.completeOrthogonalDecomposition().solve(r);
+      if (!dx.allFinite()) return false;
+      // Backtracking line search on the scaled residual.
+      const double m0 = merit(r, nu, F);
+      double a = 1;
+      for (int ls = 0; ls < 12; ++ls, a *= 0.5) {
+        y_try = y;
+        displace(m, sys, y_try, dx.data(), a);
+        Eigen::VectorXd l_try = lambda + a * dx.tail(nc);
+        residual(sys, y_try, t, l_try, r_try);
+        if (merit(r_try, nu, F) < (1 - 1e-4 * a) * m0 || ls == 11) {
+          y = y_try;
+          lambda = l_try;
+          r = r_try;
+          break;
+        }
+      }
+    }
+    res.force_residual = r.head(nu).cwiseAbs().maxCoeff();
+    res.constraint_residual = nc ? r.tail(nc).cwiseAbs().maxCoeff() : 0.0;
+    return res.force_residual <= tolerance * F && res.constraint_residual <= 1e-10;
+  }
+
+  // Dynamic relaxation: RK4 pseudo-dynamics; whenever the kinetic energy
+  // passes a peak all velocities are set to zero (kinetic damping).
+  void relax(System& sys, std::vector<double>& y, double t) {
+    const Model& m = sys.model();
+    std::vector<double> k1(y.size()), k2(y.size()), k3(y.size()), k4(y.size()), tmp(y.size());
+    double h = 1e-3, lam = 0;
+    for (const auto& f : m.forces)
+      for (const auto& s : f->stiffness()) {
+        const double mass = std::min(m.bodies[s.body_a].dynamic() ? m.bodies[s.body_a].mass : INFINITY,
+                                     m.bodies[s.body_b].dynamic() ? m.bodies[s.body_b].mass : INFINITY);
+        if (std::isfinite(mass) && mass > 0) lam = std::max(lam, std::sqrt(s.k / mass));
+      }
+    if (lam > 0) h = 1.0 / lam;  // well inside RK4's stability bound of 2.78
+    double ke_prev = 0;
+    for (int step = 0; step < 20000; ++step) {
+      sys.rhs(t, y.data(), k1.data());
+      for (std::size_t i = 0; i < y.size(); ++i) tmp[i] = y[i] + 0.5 * h * k1[i];
+      sys.rhs(t, tmp.data(), k2.data());
+      for (std::size_t i = 0; i < y.size(); ++i) tmp[i] = y[i] + 0.5 * h * k2[i];
+      sys.rhs(t, tmp.data(), k3.data());
+      for (std::size_t i = 0; i < y.size(); ++i) tmp[i] = y[i] + h * k3[i];
+      sys.rhs(t, tmp.data(), k4.data());
+      for (std::size_t i = 0; i < y.size(); ++i) y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+      sys.project(t, y.data());
+      double ke = 0;
+      for (const auto& b : m.bodies) {
+        if (!b.dynamic()) continue;
+        const double* s = y.data() + b.state_offset;
+        const int vo = b.kind == BodyKind::Rigid ? rl::v : point_layout::v;
+        ke += 0.5 * b.mass * (s[vo] * s[vo] + s[vo + 1] * s[vo + 1] + s[vo + 2] * s[vo + 2]);
+        if (b.kind == BodyKind::Rigid) {
+          const Vec3 w(s[rl::w], s[rl::w + 1], s[rl::w + 2]);
+          ke += 0.5 * w.dot(b.inertia * w);
+        }
+      }
+      if (ke < ke_prev) zero_velocities(m, y), ke = 0;
+      ke_prev = ke;
+    }
+    zero_velocities(m, y);
+  }
+
+  std::vector<double> gt_;
+  std::vector<bool> rotation_;  // velocity coordinates that are rotations
+  double position_scale_ = 1;
+};
+
+}  // namespace
+
+void register_static_solver(Registry& reg) {
+  TypeInfo t;
+  t.name = "static";
+  t.category = Category::Solver;
+  t.summary = "equilibrium by Newton's method with line search, load stepping and dynamic relaxation as fallback";
+  t.params = {param("tolerance", PType::Number, "largest residual force, as a fraction of the total weight or of the "
+                    "largest load at the start, whichever is larger").gt(0).def(1e-6),
+              param("t_end", PType::Number, "unused by static stages").ge(0),
+              param("load_steps", PType::Integer, "gravity ramped over this many steps").ge(1).def(1),
+              param("time", PType::Number, "prescribed motions are evaluated at t + time * i / load_steps; "
+                    "the next stage starts at t + time").u("s").ge(0).def(0.0),
+              param("max_iterations", PType::Integer, "Newton iterations per load step").ge(1).def(50),
+              param("relaxation", PType::Bool, "fall back to dynamic relaxation when Newton stalls").def(true)};
+  t.make_static = [](const ParamReader& r) {
+    auto s = std::make_shared<Newton>();
+    s->tolerance = r.number("tolerance");
+    s->load_steps = r.integer("load_steps");
+    s->time = r.number("time");
+    s->max_iterations = r.integer("max_iterations");
+    s->relaxation = r.flag("relaxation");
+    return s;
+  };
+  reg.add(std::move(t));
+}
+
+}  // namespace offdyn
