@@ -65,7 +65,9 @@ TEST_P(V2_Pendulum, PeriodFromTheEllipticIntegral) {
 INSTANTIATE_TEST_SUITE_P(AllSolvers, V2_Pendulum,
                          testing::Combine(testing::Values(60.0, 170.0),
                                           testing::Values(R"JSON({ "type": "rk4", "dt": 1e-3 })JSON",
-                                                          R"JSON({ "type": "dopri5", "rtol": 1e-10, "atol": 1e-12 })JSON")));
+                                                          R"JSON({ "type": "dopri5", "rtol": 1e-10, "atol": 1e-12 })JSON",
+                                                          R"JSON({ "type": "idas", "rtol": 1e-10, "atol": 1e-12 })JSON",
+                                                          R"JSON({ "type": "generalized_alpha", "dt": 2e-4, "rho_inf": 0.9 })JSON")));
 
 namespace {
 
@@ -112,10 +114,11 @@ double mechanism_energy(const Model& m, System& sys, double t, const std::vector
 
 }  // namespace
 
-class V4_SliderCrank : public testing::TestWithParam<const char*> {};
+class V4_SliderCrank : public testing::TestWithParam<std::tuple<const char*, double>> {};
 
 TEST_P(V4_SliderCrank, ConstraintDriftAndEnergyOver100s) {
-  auto m = test::compile_ok(slider_crank(GetParam(), 100));
+  const auto [solver, energy_budget] = GetParam();
+  auto m = test::compile_ok(slider_crank(solver, 100));
   ASSERT_TRUE(m);
   const auto r = test::integrate(*m, 0.05);
   ASSERT_TRUE(r.result.ok) << r.result.message;
@@ -130,19 +133,23 @@ TEST_P(V4_SliderCrank, ConstraintDriftAndEnergyOver100s) {
     travel = std::max(travel, std::abs(r.rec.y[i][2 * 13] - r.rec.y[0][2 * 13]));  // slider x
   }
   std::printf("[V4] %s: max |Phi| %.1e, max |Phi'| %.1e, relative energy error %.1e over 100 s, %ld steps\n",
-              GetParam(), d.phi, d.phidot, d.energy, r.stats.steps);
+              solver, d.phi, d.phidot, d.energy, r.stats.steps);
   EXPECT_GT(travel, 0.1);  // the mechanism really moves
   EXPECT_LT(d.phi, 1e-8);
   EXPECT_LT(d.phidot, 1e-8);
-  // Projection removes drift but not the integrator's own energy error; and
-  // the projection itself dissipates at O(local error): 1e-5 of E0 is the
-  // budget for these step sizes.
-  EXPECT_LT(d.energy, 1e-5);
+  // Projection removes drift but not the integrator's own energy error, and
+  // the projection itself dissipates at O(local error). The budget is per
+  // solver: generalized_alpha with rho_inf = 1 is the trapezoidal rule
+  // (second order, no numerical damping).
+  EXPECT_LT(d.energy, energy_budget);
 }
 
-INSTANTIATE_TEST_SUITE_P(Solvers, V4_SliderCrank,
-                         testing::Values(R"JSON({ "type": "rk4", "dt": 1e-3 })JSON",
-                                         R"JSON({ "type": "dopri5", "rtol": 1e-9, "atol": 1e-11 })JSON"));
+INSTANTIATE_TEST_SUITE_P(
+    Solvers, V4_SliderCrank,
+    testing::Values(std::tuple{R"JSON({ "type": "rk4", "dt": 1e-3 })JSON", 1e-5},
+                    std::tuple{R"JSON({ "type": "dopri5", "rtol": 1e-9, "atol": 1e-11 })JSON", 1e-5},
+                    std::tuple{R"JSON({ "type": "idas", "rtol": 1e-9, "atol": 1e-11 })JSON", 1e-5},
+                    std::tuple{R"JSON({ "type": "generalized_alpha", "dt": 1e-3, "rho_inf": 1.0 })JSON", 1e-4}));
 
 TEST(JointReactions, HangingBodyCarriesItsWeight) {
   auto m = test::compile_ok(R"JSON({
