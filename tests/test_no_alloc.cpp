@@ -25,7 +25,7 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace offdyn;
 
-TEST(NoAllocation, RhsOfAModelWithEveryElementType) {
+TEST(NoAllocation, RhsOfAModelWithEveryElementTypeAndJoints) {
   auto m = test::compile_ok(R"({
     "motions": { "deck": { "type": "harmonic", "ramp": 2, "heave": [ { "amplitude": 0.5, "period": 8 } ],
                            "roll": [ { "amplitude": 0.02, "period": 10 } ] },
@@ -44,7 +44,11 @@ TEST(NoAllocation, RhsOfAModelWithEveryElementType) {
                 { "name": "sde", "type": "bushing", "body1": "load", "body2": "arm", "stiffness": [1, 1, 1, 1, 1, 1] },
                 { "name": "push", "type": "external", "body": "arm", "force": ["tab", 0, "pay"] },
                 { "name": "absorber", "type": "shock_absorber", "from": "vessel", "to": "arm",
-                  "S1": 1e3, "S2": 2e3, "delta1": 0.01, "delta2": 0.5 } ] })");
+                  "S1": 1e3, "S2": 2e3, "delta1": 0.01, "delta2": 0.5 } ],
+    "joints": [ { "name": "hinge", "type": "revolute", "body1": "vessel", "body2": "arm", "at": [1, 0, 2.5], "axis": [0, 1, 0] },
+                { "name": "slew", "type": "prescribed", "joint": "hinge", "motion": "pay" },
+                { "name": "ball", "type": "spherical", "body1": "arm", "body2": "hook", "at": [0, 0, 5] },
+                { "name": "travel", "type": "prescribed_point", "point": "load", "reference": "vessel", "motion": "pay" } ] })");
   ASSERT_TRUE(m);
   System sys(*m);
   auto y = sys.initial_state();
@@ -54,5 +58,31 @@ TEST(NoAllocation, RhsOfAModelWithEveryElementType) {
   g_counting = true;
   for (int i = 0; i < 200; ++i) sys.rhs(0.01 * i, y.data(), yd.data());
   g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+}
+
+TEST(NoAllocation, LargeJointedChainThroughCholmod) {
+  // 60 links x 3 rows = 180 constraint rows: above the dense limit, so CHOLMOD.
+  std::string bodies, joints;
+  for (int i = 0; i < 60; ++i) {
+    bodies += (i ? ", " : "") + std::string("{ \"name\": \"l") + std::to_string(i) +
+              "\", \"type\": \"rigid\", \"mass\": 1, \"inertia\": [0.01, 0.1, 0.1], \"position\": [" +
+              std::to_string(i + 0.5) + ", 0, 0] }";
+    joints += (i ? ", " : "") + std::string("{ \"name\": \"j") + std::to_string(i) +
+              "\", \"type\": \"spherical\", \"body1\": \"" + (i ? "l" + std::to_string(i - 1) : std::string("ground")) +
+              "\", \"body2\": \"l" + std::to_string(i) + "\", \"at\": [" + std::to_string(i) + ", 0, 0] }";
+  }
+  auto m = test::compile_ok("{ \"bodies\": [" + bodies + "], \"joints\": [" + joints + "] }");
+  ASSERT_TRUE(m);
+  System sys(*m);
+  auto y = sys.initial_state();
+  std::vector<double> yd(y.size());
+  sys.rhs(0.0, y.data(), yd.data());
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < 20; ++i) sys.rhs(0.01 * i, y.data(), yd.data());
+  g_counting = false;
+  // CHOLMOD's own workspace comes from malloc inside the library and is not
+  // counted here; what the engine itself allocates must be nothing.
   EXPECT_EQ(g_allocations.load(), 0);
 }
