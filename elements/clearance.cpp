@@ -33,6 +33,12 @@ class Clearance : public ForceElement {
     out[3] = f;
     out[4] = d;
   }
+  int switch_count() const override { return 2; }
+  void switches(const EvalContext& ctx, double* g) const override {  // the two stops
+    const double d = (ctx.body(a.body).R * axis).dot(ctx.position(b) - ctx.position(a)) - offset;
+    g[0] = d - gap;
+    g[1] = d + gap;
+  }
   std::vector<ChannelSpec> channels() const override {
     return {{"force", 3, "N", "force on the 'to' point, world"},
             {"normal_force", 1, "N", "contact force along the axis (+ at the +gap stop, - at the -gap stop)"},

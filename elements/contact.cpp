@@ -50,6 +50,12 @@ class Contact : public ForceElement {
     out[4] = max_pen;
     out[5] = touching;
   }
+  int switch_count() const override { return int(points.size()); }
+  void switches(const EvalContext& ctx, double* g) const override {  // penetration of each point
+    const BodyKin &kb = ctx.body(body), &ks = ctx.body(surface);
+    const Vec3 n = ks.R * s_normal, x0 = ks.r + ks.R * s_point;
+    for (std::size_t i = 0; i < points.size(); ++i) g[i] = -n.dot(kb.r + kb.R * points[i] - x0);
+  }
   std::vector<ChannelSpec> channels() const override {
     return {{"force", 3, "N", "total contact force on the body, world"},
             {"normal_force", 1, "N", "sum of the normal forces"},

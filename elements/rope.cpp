@@ -52,6 +52,13 @@ class Rope : public ForceElement {
     out[6] = L;
     out[7] = L > 0 ? EA / L : 0;
   }
+  int switch_count() const override { return 1; }
+  void switches(const EvalContext& ctx, double* g) const override {  // taut / slack
+    double l = 0;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i)
+      l += parts[i] * (ctx.position(path[i + 1]) - ctx.position(path[i])).norm();
+    g[0] = l - (length + (payout ? payout->scalar(ctx.t).value : 0.0));
+  }
   std::vector<ChannelSpec> channels() const override {
     return {{"force", 3, "N", "force of the rope on its last path point, world"},
             {"tension", 1, "N", "rope tension (>= 0), equal in every fall"},

@@ -30,6 +30,10 @@ class ShockAbsorber : public ForceElement {
     out[3] = T;
     out[4] = x;
   }
+  int switch_count() const override { return 1; }
+  void switches(const EvalContext& ctx, double* g) const override {
+    g[0] = (ctx.position(b) - ctx.position(a)).norm() - free_length;
+  }
   std::vector<ChannelSpec> channels() const override {
     return {{"force", 3, "N", "force on the 'to' point, world"},
             {"tension", 1, "N", "absorber force (>= 0)"},

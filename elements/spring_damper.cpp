@@ -41,6 +41,13 @@ class SpringDamper : public ForceElement {
     out[4] = ext;
     out[5] = l;
   }
+  // Kinks: the edges of the dead band, or zero extension for one-way springs.
+  int switch_count() const override { return gap > 0 ? 2 : acts != Acts::Both ? 1 : 0; }
+  void switches(const EvalContext& ctx, double* g) const override {
+    const double ext = (ctx.position(b) - ctx.position(a)).norm() - free_length;
+    g[0] = ext - gap;
+    if (gap > 0) g[1] = ext + gap;
+  }
   std::vector<ChannelSpec> channels() const override {
     return {{"force", 3, "N", "force on the 'to' point, world"},
             {"tension", 1, "N", "axial force, positive pulling the ends together"},

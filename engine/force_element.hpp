@@ -68,6 +68,11 @@ class ForceElement {
   virtual std::vector<ChannelSpec> channels() const = 0;
   // Bodies whose state the element reads (sparsity for implicit solvers).
   virtual std::vector<int> bodies() const = 0;
+  // Switch functions whose sign changes where the element's law has a kink
+  // (slack/taut, contact made/lost, gap closed/open): idas finds their roots
+  // so that no step straddles a kink.
+  virtual int switch_count() const { return 0; }
+  virtual void switches(const EvalContext& ctx, double* g) const {}
   // Its stiffest springs, for the stability limit of explicit solvers (none by default).
   virtual std::vector<StiffnessEstimate> stiffness() const { return {}; }
 

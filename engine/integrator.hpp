@@ -12,6 +12,7 @@ struct SolverStats {
   long rhs_evaluations = 0;
   long rejected_steps = 0;
   long jacobians = 0;
+  long switch_events = 0;  // roots of element switch functions located (idas)
   double wall_seconds = 0;
 };
 

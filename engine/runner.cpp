@@ -251,6 +251,7 @@ int run_model(const Model& model, const RunOptions& opt) {
                       {"rhs_evaluations", stats.rhs_evaluations},
                       {"rejected_steps", stats.rejected_steps},
                       {"jacobians", stats.jacobians},
+                      {"switch_events", stats.switch_events},
                       {"wall_seconds", stats.wall_seconds},
                       {"ok", r.ok}});
     if (!r.ok) {

@@ -263,6 +263,21 @@ void System::project(double t, double* y) {
   }
 }
 
+int System::switch_count() const {
+  int n = 0;
+  for (const auto& f : model_.forces) n += f->switch_count();
+  return n;
+}
+
+void System::switches(double t, const double* y, double* g) {
+  kinematics(t, y);
+  const EvalContext ctx(t, ws_.kin.data());
+  for (const auto& f : model_.forces) {
+    f->switches(ctx, g);
+    g += f->switch_count();
+  }
+}
+
 std::pair<double, double> System::constraint_residual(double t, const double* y) {
   if (!has_constraints()) return {0, 0};
   kinematics(t, y);

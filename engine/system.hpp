@@ -30,6 +30,9 @@ class System {
   // positions and velocities back onto Phi = 0 and Phi' = 0.
   void project(double t, double* y);
   bool has_constraints() const { return constraints_ && constraints_->active(); }
+  // Switch functions of all elements (see ForceElement::switches).
+  int switch_count() const;
+  void switches(double t, const double* y, double* g);
   // Largest |Phi| and |Phi'| at (t, y) (constraint drift).
   std::pair<double, double> constraint_residual(double t, const double* y);
   // Empty if the state is finite and within the divergence limit; otherwise

@@ -5,7 +5,9 @@
 // complement inside f, plus projection of q and u onto Phi = 0, Phi' = 0 at
 // an output time where |Phi| exceeds drift_limit, followed by IDAReInit
 // (documented in docs/scene-format.md). The initial y' = f(t0, y0) is consistent by
-// construction, so IDACalcIC has nothing to correct for this form.
+// construction, so IDACalcIC has nothing to correct for this form. Root
+// finding on the elements' switch functions stops steps at every kink
+// (rope slack/taut, contact made/lost, clearance closed/open).
 #include <idas/idas.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -64,6 +66,11 @@ int jacobian(sunrealtype t, sunrealtype cj, N_Vector yy, N_Vector, N_Vector, SUN
   return 0;
 }
 
+int roots(sunrealtype t, N_Vector yy, N_Vector, sunrealtype* g, void* user) {
+  static_cast<IdasData*>(user)->sys->switches(t, NV_DATA_S(yy), g);
+  return 0;
+}
+
 class Idas : public Integrator {
  public:
   Idas(double rtol, double atol, double max_step, double drift)
@@ -101,7 +108,8 @@ class Idas : public Integrator {
         !check(IDASetUserData(mem, &data), "user data") || !check(IDASetLinearSolver(mem, LS, A), "KLU") ||
         !check(IDASetJacFn(mem, jacobian), "Jacobian") || !check(IDASetStopTime(mem, t_end), "stop time") ||
         (max_step_ > 0 && !check(IDASetMaxStep(mem, max_step_), "max step")) ||
-        !check(IDASetMaxNumSteps(mem, 1000000), "max steps")) {
+        !check(IDASetMaxNumSteps(mem, 1000000), "max steps") ||
+        (sys.switch_count() > 0 && !check(IDARootInit(mem, sys.switch_count(), roots), "root finding"))) {
       cleanup();
       return result;
     }
@@ -111,7 +119,24 @@ class Idas : public Integrator {
     restarts_ = 0;
     for (std::size_t j = 1; j < times.size(); ++j) {
       double tret = times[j - 1];
-      const int flag = IDASolve(mem, times[j], &tret, yy, yp, IDA_NORMAL);
+      int flag = IDASolve(mem, times[j], &tret, yy, yp, IDA_NORMAL);
+      // A switch (rope slack, contact made, gap closed): the step ended on the
+      // kink; carry on from there to the output time.
+      while (flag == IDA_ROOT_RETURN) {
+        ++stats.switch_events;
+        // A switch function like l - L of a 1 km rope is quantised near its root
+        // (rounding of two 1000 m lengths), so IDAS may find it "zero at and
+        // near" the root and refuse to go on. Restarting the integration at the
+        // switch (it is a kink anyway: BDF history across it is of little use)
+        // masks a function that is zero at the start instead.
+        long s = 0, e = 0;
+        IDAGetNumSteps(mem, &s);
+        IDAGetNumErrTestFails(mem, &e);
+        steps_before += s, fails_before += e;
+        IDAReInit(mem, tret, yy, yp);
+        IDASetNoInactiveRootWarn(mem);
+        flag = IDASolve(mem, times[j], &tret, yy, yp, IDA_NORMAL);
+      }
       if (flag < 0) {
         std::ostringstream m;
         m << "IDAS failed at t = " << tret << " s: " << IDAGetReturnFlagName(flag);

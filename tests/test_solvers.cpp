@@ -111,3 +111,33 @@ TEST(StabilityAdvice, FastestSpringIsNamed) {
   EXPECT_NEAR(limits[2].lambda, 10, 1e-12);  // twist: sqrt(50 / 0.5)
   EXPECT_NEAR(limits[3].lambda, 5, 1e-12);   // soft: sqrt(100 / 4)
 }
+
+TEST(Idas, StopsAtSwitchesAndGetsTheSnapLoad) {
+  // The snap-load scene (V7) with idas: the rope going taut and the load
+  // leaving the deck are kinks that root finding must locate.
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, -9.81],
+    "motions": { "haul": { "type": "expr", "value": "-0.5*t", "rate": "-0.5" } },
+    "bodies": [ { "name": "tip", "type": "ground", "position": [0, 0, 999.9] },
+                { "name": "load", "type": "point_mass", "mass": 1e4, "position": [0, 0, -9.81e-6] } ],
+    "forces": [ { "name": "hoist", "type": "rope", "path": ["tip", "load"], "EA": 5e9, "length": 1000, "payout": "haul" },
+                { "name": "deck", "type": "contact", "body": "load", "points": [[0, 0, 0]], "surface": { "body": "ground" },
+                  "stiffness": 1e10 } ],
+    "analysis": [ { "type": "dynamic", "t_end": 0.6, "solver": { "type": "idas", "rtol": 1e-9, "atol": 1e-11 } } ] })");
+  ASSERT_TRUE(m);
+  System sys(*m);
+  auto y = sys.initial_state();
+  test::Recorder rec;
+  rec.n = int(y.size());
+  SolverStats st;
+  const auto res = m->stages[0].solver->integrate(sys, y, 0, 0.6, 1e-4, rec, st);
+  ASSERT_TRUE(res.ok) << res.message;
+  EXPECT_GE(st.switch_events, 2);  // taut at t = 0.2 s, lift-off at ~0.22 s
+  double peak = 0, t_peak = 0;
+  for (std::size_t i = 0; i < rec.t.size(); ++i) {
+    const double T = test::channel_value(sys, "hoist.tension", rec.t[i], rec.y[i])[0];
+    if (T > peak) peak = T, t_peak = rec.t[i];
+  }
+  const double ref = 1e4 * 9.81 + 0.5 * std::sqrt(5e9 / (1000 - 0.5 * t_peak) * 1e4);
+  // Same budget as V7 with rk4 (deck compliance, stiffness change).
+  EXPECT_NEAR(peak / ref, 1.0, 2e-3) << "switch events " << st.switch_events;
+}
