@@ -22,18 +22,7 @@ System::System(const Model& model) : model_(model) {
   }
 }
 
-void System::gather_velocities(const double* y) {
-  for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
-    const BodyDef& b = model_.bodies[i];
-    if (!b.dynamic()) continue;
-    const int o = velocity_offset(int(i));
-    const double* s = y + b.state_offset;
-    const int vo = b.kind == BodyKind::Rigid ? rl::v : pl::v;
-    for (int j = 0; j < 3; ++j) u_[o + j] = s[vo + j];
-    if (b.kind == BodyKind::Rigid)
-      for (int j = 0; j < 3; ++j) u_[o + 3 + j] = s[rl::w + j];
-  }
-}
+void System::gather_velocities(const double* y) { get_velocities(y, u_.data()); }
 
 std::vector<double> System::initial_state() const {
   std::vector<double> y(model_.state_size, 0.0);
@@ -231,19 +220,7 @@ void System::project(double t, double* y) {
     if (constraints_->max_abs_phi() <= cs.tolerance) break;
     for (int r = 0; r < constraints_->rows(); ++r) res_[r] = constraints_->row_data()[r].phi;
     if (!constraints_->correction(res_.data(), du_.data())) return;
-    for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
-      const BodyDef& b = model_.bodies[i];
-      if (!b.dynamic()) continue;
-      const double* d = du_.data() + velocity_offset(int(i));
-      double* s = y + b.state_offset;
-      for (int j = 0; j < 3; ++j) s[j] += d[j];  // r is first in both layouts
-      if (b.kind != BodyKind::Rigid) continue;
-      Quat q(s[rl::p], s[rl::p + 1], s[rl::p + 2], s[rl::p + 3]);
-      const Vec3 dth(d[3], d[4], d[5]);  // small rotation, body axes
-      q = q * Quat(1, 0.5 * dth.x(), 0.5 * dth.y(), 0.5 * dth.z());
-      q.normalize();
-      s[rl::p] = q.w(), s[rl::p + 1] = q.x(), s[rl::p + 2] = q.y(), s[rl::p + 3] = q.z();
-    }
+    displace(y, du_.data(), 1.0);
   }
   // Velocities: du = -M^-1 G^T S^-1 (G u + rate), exact in one step (linear in u).
   kinematics(t, y);
@@ -251,15 +228,50 @@ void System::project(double t, double* y) {
   gather_velocities(y);
   constraints_->velocity_residual(u_.data(), res_.data());
   if (!constraints_->correction(res_.data(), du_.data())) return;
+  for (int i = 0; i < nu_; ++i) u_[i] += du_[i];
+  set_velocities(y, u_.data());
+}
+
+void System::displace(double* y, const double* dq, double scale) const {
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     const BodyDef& b = model_.bodies[i];
     if (!b.dynamic()) continue;
-    const double* d = du_.data() + velocity_offset(int(i));
+    const double* d = dq + uoff_[i];
     double* s = y + b.state_offset;
+    for (int j = 0; j < 3; ++j) s[j] += scale * d[j];
+    if (b.kind != BodyKind::Rigid) continue;
+    const Vec3 th = scale * Vec3(d[3], d[4], d[5]);
+    const double ang = th.norm();
+    const Quat dq_rot = ang > 0 ? Quat(Eigen::AngleAxisd(ang, th / ang)) : Quat::Identity();
+    Quat q(s[rl::p], s[rl::p + 1], s[rl::p + 2], s[rl::p + 3]);
+    q = (q * dq_rot).normalized();
+    s[rl::p] = q.w(), s[rl::p + 1] = q.x(), s[rl::p + 2] = q.y(), s[rl::p + 3] = q.z();
+  }
+}
+
+void System::get_velocities(const double* y, double* u) const {
+  for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+    const BodyDef& b = model_.bodies[i];
+    if (!b.dynamic()) continue;
+    const double* s = y + b.state_offset;
+    double* o = u + uoff_[i];
     const int vo = b.kind == BodyKind::Rigid ? rl::v : pl::v;
-    for (int j = 0; j < 3; ++j) s[vo + j] += d[j];
+    for (int j = 0; j < 3; ++j) o[j] = s[vo + j];
     if (b.kind == BodyKind::Rigid)
-      for (int j = 0; j < 3; ++j) s[rl::w + j] += d[3 + j];
+      for (int j = 0; j < 3; ++j) o[3 + j] = s[rl::w + j];
+  }
+}
+
+void System::set_velocities(double* y, const double* u) const {
+  for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+    const BodyDef& b = model_.bodies[i];
+    if (!b.dynamic()) continue;
+    double* s = y + b.state_offset;
+    const double* o = u + uoff_[i];
+    const int vo = b.kind == BodyKind::Rigid ? rl::v : pl::v;
+    for (int j = 0; j < 3; ++j) s[vo + j] = o[j];
+    if (b.kind == BodyKind::Rigid)
+      for (int j = 0; j < 3; ++j) s[rl::w + j] = o[3 + j];
   }
 }
 

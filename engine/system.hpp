@@ -46,6 +46,12 @@ class System {
   // moment body axes for rigid bodies) with the current gravity scale.
   void static_forces(double t, const double* y, double* f);
   void set_gravity_scale(double s) { gravity_scale_ = s; }
+  // Moves the positions in y by scale * dq, dq in velocity coordinates (dr world;
+  // a rotation vector in body axes, applied as q <- q exp(dtheta)).
+  void displace(double* y, const double* dq, double scale) const;
+  // Velocities (v world, omega body) of y in velocity coordinates, and back.
+  void get_velocities(const double* y, double* u) const;
+  void set_velocities(double* y, const double* u) const;
   int velocity_size() const { return nu_; }
   int velocity_offset(int body) const { return uoff_[body]; }
   ConstraintSolver* constraint_solver() { return constraints_.get(); }

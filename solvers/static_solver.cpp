@@ -74,24 +74,6 @@ class Newton : public StaticSolver {
     }
   }
 
-  // Moves the positions by dq (velocity coordinates: dr, and a small rotation in body axes).
-  static void displace(const Model& m, const System& sys, std::vector<double>& y, const double* dq, double a) {
-    for (std::size_t i = 0; i < m.bodies.size(); ++i) {
-      const BodyDef& b = m.bodies[i];
-      if (!b.dynamic()) continue;
-      const double* d = dq + sys.velocity_offset(int(i));
-      double* s = y.data() + b.state_offset;
-      for (int j = 0; j < 3; ++j) s[j] += a * d[j];
-      if (b.kind != BodyKind::Rigid) continue;
-      const Vec3 th = a * Vec3(d[3], d[4], d[5]);
-      const double ang = th.norm();
-      const Quat dq_rot = ang > 0 ? Quat(Eigen::AngleAxisd(ang, th / ang)) : Quat::Identity();
-      Quat q(s[rl::p], s[rl::p + 1], s[rl::p + 2], s[rl::p + 3]);
-      q = (q * dq_rot).normalized();
-      s[rl::p] = q.w(), s[rl::p + 1] = q.x(), s[rl::p + 2] = q.y(), s[rl::p + 3] = q.z();
-    }
-  }
-
   // r = [f - G^T lambda; Phi]
   void residual(System& sys, const std::vector<double>& y, double t, const Eigen::VectorXd& lambda,
                 Eigen::VectorXd& r) {
@@ -149,7 +131,7 @@ class Newton : public StaticSolver {
         const double h = 1e-7 * (rotation_[j] ? 1.0 : std::max(1.0, position_scale_));
         e[j] = h;
         y_try = y;
-        displace(m, sys, y_try, e.data(), 1.0);
+        sys.displace(y_try.data(), e.data(), 1.0);
         residual(sys, y_try, t, lambda, r_try);
         J.col(j) = (r_try - r) / h;
       }
@@ -172,7 +154,7 @@ class Newton : public StaticSolver {
       double a = 1;
       for (int ls = 0; ls < 12; ++ls, a *= 0.5) {
         y_try = y;
-        displace(m, sys, y_try, dx.data(), a);
+        sys.displace(y_try.data(), dx.data(), a);
         Eigen::VectorXd l_try = lambda + a * dx.tail(nc);
         residual(sys, y_try, t, l_try, r_try);
         if (merit(r_try, nu, F) < (1 - 1e-4 * a) * m0 || ls == 11) {
