@@ -52,10 +52,9 @@ int main(int argc, char** argv) {
               "us/step", "us/step/body", "max|Phi|");
   for (int n : sizes)
     for (const char* sv : solvers) {
-      const bool implicit = std::string(sv).find("rk4") == std::string::npos && std::string(sv).find("dopri5") == std::string::npos;
-      if (implicit && n > 100) {
-        // The index-1 form couples a whole jointed group in df/dy: its Jacobian is
-        // dense in the group (N^2 blocks), out of reach for 1000 links.
+      if (std::string(sv).find("idas") != std::string::npos && n > 100) {
+        // idas works on the index-1 form, which couples a whole jointed group in
+        // df/dy: its Jacobian is dense in the group, out of reach for 1000 links.
         std::printf("%-6d %-44s %10s\n", n, sv, "skipped (dense group Jacobian)");
         continue;
       }
@@ -75,7 +74,7 @@ int main(int argc, char** argv) {
       const double phi = sys.constraint_residual(T, y.data()).first;
       std::printf("%-6d %-44s %10.3f %8ld %10ld %6ld %12.1f %14.3f %10.1e%s\n", n, sv, wall, st.steps,
                   st.rhs_evaluations, st.jacobians, 1e6 * wall / std::max(1L, st.steps),
-                  1e6 * wall / std::max(1L, st.steps) / n, phi, res.ok ? "" : "  FAILED");
+                  1e6 * wall / std::max(1L, st.steps) / n, phi, res.ok ? "" : ("  FAILED: " + res.message).c_str());
       std::fflush(stdout);
     }
   return 0;

@@ -1,16 +1,22 @@
-// `generalized_alpha`: the generalised-alpha method for first-order systems
-// (Jansen, Whiting & Hulbert 2000) on y' = f(t, y): second-order accurate,
-// with the high-frequency damping set by rho_inf (1: none, 0: annihilates
-// the highest frequencies in one step). Implicit: Newton on y'_{n+1} with
-// the iteration matrix alpha_m I - alpha_f gamma h J, J = df/dy by coloured
-// finite differences, factorised by KLU and reused until Newton slows down.
-// Joints enter through the Schur complement in f and the projection after
-// each step, as in the explicit solvers (not the Arnold-Bruls index-3 form).
+// `generalized_alpha`: the generalised-alpha method of Chung & Hulbert in the
+// form of Arnold & Bruls (2007) for index-3 constrained systems on a Lie
+// group: positions are advanced as q_{n+1} = q_n exp(h dq) (rotation vectors
+// in body axes for rigid bodies), and each step solves, by Newton's method,
+//   M vd_{n+1} + w x I w - f(q_{n+1}, v_{n+1}, t_{n+1}) + G^T lambda = 0,
+//   Phi(q_{n+1}, t_{n+1}) / (beta h^2) = 0
+// for dq and lambda (the scaling balances the two blocks). The iteration
+// matrix comes from coloured finite differences of this residual (forces and
+// constraints are local, so it is sparse: the colouring follows the
+// element-body and joint-body graph), with the analytic G^T for the
+// multiplier columns, and is factorised by KLU with the symbolic analysis
+// done once. Velocities are projected onto Phi' = 0 after each step (the
+// index-3 form holds Phi exactly but Phi' only to O(h^2)).
+#include <Eigen/Sparse>
 #include <cmath>
+#include <set>
 #include <sstream>
 
 #include "engine/integrator.hpp"
-#include "engine/jacobian.hpp"
 #include "engine/system.hpp"
 #include "solvers/solvers.hpp"
 #include "solvers/sparse_lu.hpp"
@@ -20,94 +26,76 @@ namespace {
 
 class GeneralizedAlpha : public Integrator {
  public:
-  GeneralizedAlpha(double dt, double rho, double newton_tol) : dt_(dt), rho_(rho), tol_(newton_tol) {
-    am_ = 0.5 * (3 - rho) / (1 + rho);
-    af_ = 1 / (1 + rho);
-    gamma_ = 0.5 + am_ - af_;
+  GeneralizedAlpha(double dt, double rho, double tol) : dt_(dt), rho_(rho), tol_(tol) {
+    am_ = (2 * rho - 1) / (rho + 1);
+    af_ = rho / (rho + 1);
+    gamma_ = 0.5 + af_ - am_;
+    beta_ = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
   }
 
   IntegrationResult integrate(System& sys, std::vector<double>& y, double t0, double t_end, double dt_out,
                               OutputSink& sink, SolverStats& stats) override {
-    const int n = int(y.size());
-    FdJacobian jac(sys);
+    setup(sys);
     const long rhs0 = sys.rhs_count();
-    std::vector<double> yd(n), yd1(n), y1(n), yaf(n), r(n), f(n);
+    const int nu = nu_, m = m_, n = nu + m;
+    // Consistent start: accelerations and multipliers of the index-1 problem.
+    std::vector<double> yd(y.size());
     sys.rhs(t0, y.data(), yd.data());
-    A_ = jac.matrix();
-    diag_.clear();
-    for (int c = 0; c < n; ++c)
-      for (int k = A_.outerIndexPtr()[c]; k < A_.outerIndexPtr()[c + 1]; ++k)
-        if (A_.innerIndexPtr()[k] == c) diag_.push_back(k);
-    bool fresh = false;
-    double h_factored = -1;
-    auto refresh = [&](double t, const double* yy, const double* ff, double h) {
-      jac.evaluate(t, yy, ff);
-      ++stats.jacobians;
-      fresh = true;
-      return factor(jac, h, h_factored);
-    };
+    v_.assign(nu, 0), a_.assign(nu, 0), vd_.assign(nu, 0), lam_.assign(m, 0);
+    sys.get_velocities(y.data(), v_.data());
+    accelerations_from(sys, yd, vd_);
+    a_ = vd_;
+    if (m) {
+      const auto& l = sys.constraint_solver()->lambda();
+      for (int k = 0; k < m; ++k) lam_[k] = l[k];
+    }
+    x_.assign(n, 0), r_.assign(n, 0), rp_.assign(n, 0);
     const auto times = output_times(t0, t_end, dt_out);
     sink.sample(t0, y.data());
-    if (!refresh(t0, y.data(), yd.data(), std::min(dt_, t_end - t0)))
-      return fail(sys, rhs0, stats, t0, "the iteration matrix is singular at the start");
+    double h_factored = -1;
     for (std::size_t j = 1; j < times.size(); ++j) {
       const double span = times[j] - times[j - 1];
       const long steps = std::max(1L, long(std::ceil(span / dt_ - 1e-9)));
       const double h = span / steps;
       for (long s = 0; s < steps; ++s) {
-        const double t = times[j - 1] + s * h;
-        if (h != h_factored && !factor(jac, h, h_factored))
-          return fail(sys, rhs0, stats, t, "the iteration matrix is singular");
+        const double t1 = times[j - 1] + (s + 1) * h;
         bool converged = false;
         for (int attempt = 0; attempt < 2 && !converged; ++attempt) {
-          yd1 = yd;  // predictor: constant rate
-          for (int it = 0; it < 8; ++it) {
-            for (int i = 0; i < n; ++i) {
-              y1[i] = y[i] + h * yd[i] + h * gamma_ * (yd1[i] - yd[i]);
-              yaf[i] = y[i] + af_ * (y1[i] - y[i]);
-            }
-            sys.rhs(t + af_ * h, yaf.data(), f.data());
-            double norm = 0;
-            for (int i = 0; i < n; ++i) r[i] = -(yd[i] + am_ * (yd1[i] - yd[i]) - f[i]);
-            if (!lu_.solve(r.data())) break;
-            for (int i = 0; i < n; ++i) {
-              yd1[i] += r[i];
-              const double dy = h * gamma_ * r[i], sc = 1e-8 + tol_ * std::abs(y1[i]);
-              norm = std::max(norm, std::abs(dy) / sc);
-            }
-            if (!std::isfinite(norm)) break;
-            if (norm < 1) {
-              converged = true;
-              break;
-            }
+          // Predictor a_{n+1} = a_n; a retry starts from it again with a fresh matrix.
+          for (int i = 0; i < nu; ++i) x_[i] = v_[i] + 0.5 * h * a_[i];
+          for (int k = 0; k < m; ++k) x_[nu + k] = lam_[k];
+          if (attempt == 1 || h != h_factored) {
+            if (!jacobian(sys, y, t1, h)) return fail(sys, rhs0, stats, t1, "the iteration matrix is singular");
+            ++stats.jacobians;
+            h_factored = h;
           }
-          // Slow Newton: a fresh Jacobian at the current point and one more try.
-          if (!converged && !(fresh && attempt == 0)) {
-            if (!refresh(t, y.data(), yd.data(), h)) break;
-          } else if (!converged) {
-            break;
-          }
+          converged = newton(sys, y, t1, h);
         }
         if (!converged) {
-          std::ostringstream m;
-          m << "Newton did not converge at t = " << t << " s (h = " << h << ")";
-          return fail(sys, rhs0, stats, t, m.str());
+          std::ostringstream msg;
+          msg << "Newton did not converge at t = " << t1 << " s (h = " << h << ")";
+          return fail(sys, rhs0, stats, t1, msg.str());
         }
-        fresh = false;
-        for (int i = 0; i < n; ++i) y[i] = y[i] + h * yd[i] + h * gamma_ * (yd1[i] - yd[i]);
-        sys.project(t + h, y.data());
-        yd.swap(yd1);
+        // Accept: q, v, a, vd, lambda at n+1.
+        step_state(y, h);
+        std::vector<double>& yn = ytrial_;
+        set_state(sys, yn, y, h);
+        y = yn;
+        a_ = a1_, vd_ = vd1_;
+        for (int k = 0; k < m; ++k) lam_[k] = x_[nu + k];
+        sys.project(t1, y.data());
+        sys.get_velocities(y.data(), v_.data());
         ++stats.steps;
         const std::string bad = sys.check(y.data());
         if (!bad.empty()) {
-          std::ostringstream m;
-          m << "diverged at t = " << t + h << " s (step " << stats.steps << "): " << bad;
-          return fail(sys, rhs0, stats, t + h, m.str());
+          std::ostringstream msg;
+          msg << "diverged at t = " << t1 << " s (step " << stats.steps << "): " << bad;
+          return fail(sys, rhs0, stats, t1, msg.str());
         }
       }
       sink.sample(times[j], y.data());
     }
-    stats.rhs_evaluations = sys.rhs_count() - rhs0;
+    stats.rhs_evaluations = sys.rhs_count() - rhs0 + residuals_;
     return {true, t_end, {}};
   }
 
@@ -116,26 +104,215 @@ class GeneralizedAlpha : public Integrator {
     s << "generalized_alpha dt=" << dt_ << " rho_inf=" << rho_;
     return s.str();
   }
-  double fixed_step() const override { return 0; }  // implicit: no explicit stability limit
 
  private:
-  bool factor(const FdJacobian& jac, double h, double& h_factored) {
-    const Eigen::SparseMatrix<double>& J = jac.matrix();
-    const double c = -af_ * gamma_ * h;
-    for (int k = 0; k < J.nonZeros(); ++k) A_.valuePtr()[k] = c * J.valuePtr()[k];
-    for (int k : diag_) A_.valuePtr()[k] += am_;
-    h_factored = h;
+  // Structure of the Newton system: colours of the dq columns and the pattern.
+  void setup(System& sys) {
+    const Model& model = sys.model();
+    nu_ = sys.velocity_size();
+    m_ = sys.constraint_solver() ? sys.constraint_solver()->rows() : 0;
+    const int nb = int(model.bodies.size()), n = nu_ + m_;
+    std::vector<std::set<int>> adj(nb);  // bodies whose residual rows a body's dq reaches
+    for (int b = 0; b < nb; ++b) adj[b].insert(b);
+    auto link = [&](const std::vector<int>& bs) {
+      for (int a : bs)
+        for (int c : bs) adj[a].insert(c);
+    };
+    for (const auto& f : model.forces) link(f->bodies());
+    std::vector<std::vector<int>> crows(nb);  // constraint rows touching each body
+    std::vector<std::pair<int, int>> row_bodies(m_);
+    int row = 0;
+    for (const auto& c : model.constraints) {
+      link({c->body1, c->body2});
+      for (int r = 0; r < c->rows(); ++r, ++row) {
+        crows[c->body1].push_back(nu_ + row), crows[c->body2].push_back(nu_ + row);
+        row_bodies[row] = {c->body1, c->body2};
+      }
+    }
+    // Rows reached by each body's columns; greedy colouring of conflicts.
+    std::vector<std::vector<int>> rows_of(nb);
+    for (int c = 0; c < nb; ++c) {
+      if (!model.bodies[c].dynamic()) continue;
+      std::set<int> rows;
+      for (int b : adj[c]) {
+        if (!model.bodies[b].dynamic()) continue;
+        const int sz = model.bodies[b].kind == BodyKind::Rigid ? 6 : 3;
+        for (int i = 0; i < sz; ++i) rows.insert(sys.velocity_offset(b) + i);
+      }
+      rows.insert(crows[c].begin(), crows[c].end());
+      rows_of[c].assign(rows.begin(), rows.end());
+    }
+    std::vector<int> colour(nb, -1);
+    std::vector<std::set<int>> rows_in_colour;
+    for (int c = 0; c < nb; ++c) {
+      if (!model.bodies[c].dynamic()) continue;
+      int k = 0;
+      for (;; ++k) {
+        if (k == int(rows_in_colour.size())) rows_in_colour.emplace_back();
+        bool clash = false;
+        for (int r : rows_of[c]) clash |= rows_in_colour[k].count(r) > 0;
+        if (!clash) break;
+      }
+      colour[c] = k;
+      rows_in_colour[k].insert(rows_of[c].begin(), rows_of[c].end());
+    }
+    groups_.clear();
+    col_rows_.assign(n, {});
+    std::vector<Eigen::Triplet<double>> trip;
+    for (int c = 0; c < nb; ++c) {
+      if (!model.bodies[c].dynamic()) continue;
+      const int sz = model.bodies[c].kind == BodyKind::Rigid ? 6 : 3;
+      for (int i = 0; i < sz; ++i) {
+        const int col = sys.velocity_offset(c) + i;
+        col_rows_[col] = rows_of[c];
+        for (int r : rows_of[c]) trip.emplace_back(r, col, 0.0);
+      }
+    }
+    for (std::size_t k = 0; k < rows_in_colour.size(); ++k)
+      for (int i = 0; i < 6; ++i) {
+        std::vector<int> cols;
+        for (int c = 0; c < nb; ++c)
+          if (colour[c] == int(k) && i < (model.bodies[c].kind == BodyKind::Rigid ? 6 : 3))
+            cols.push_back(sys.velocity_offset(c) + i);
+        if (!cols.empty()) groups_.push_back(cols);
+      }
+    for (int k = 0; k < m_; ++k) {  // multiplier columns: rows of the constraint's dynamic bodies
+      std::set<int> rows;
+      for (int b : {row_bodies[k].first, row_bodies[k].second}) {
+        if (!model.bodies[b].dynamic()) continue;
+        const int sz = model.bodies[b].kind == BodyKind::Rigid ? 6 : 3;
+        for (int i = 0; i < sz; ++i) rows.insert(sys.velocity_offset(b) + i);
+      }
+      col_rows_[nu_ + k].assign(rows.begin(), rows.end());
+      for (int r : rows) trip.emplace_back(r, nu_ + k, 0.0);
+    }
+    for (int i = 0; i < n; ++i) trip.emplace_back(i, i, 0.0);  // KLU wants the diagonal in the pattern
+    A_.resize(n, n);
+    A_.setFromTriplets(trip.begin(), trip.end());
+    A_.makeCompressed();
+    index_.assign(n, {});
+    for (int col = 0; col < n; ++col)
+      for (int r : col_rows_[col]) index_[col].push_back(value_index(r, col));
+    unit_.assign(m_, 0.0);
+    gt_.assign(nu_, 0.0);
+    ytrial_.resize(sys.size());
+  }
+
+  int value_index(int r, int c) const {
+    const int* inner = A_.innerIndexPtr();
+    const int b = A_.outerIndexPtr()[c], e = A_.outerIndexPtr()[c + 1];
+    return int(std::lower_bound(inner + b, inner + e, r) - inner);
+  }
+
+  void accelerations_from(const System& sys, const std::vector<double>& yd, std::vector<double>& out) const {
+    sys.get_velocities(yd.data(), out.data());  // ydot holds v' and omega' where y holds v and omega
+  }
+
+  // a1, v1, vd1 from the unknown dq (x_ head) for step h.
+  void step_state(const std::vector<double>& y, double h) {
+    a1_.resize(nu_), v1_.resize(nu_), vd1_.resize(nu_);
+    for (int i = 0; i < nu_; ++i) {
+      a1_[i] = (x_[i] - v_[i] - (0.5 - beta_) * h * a_[i]) / (beta_ * h);
+      v1_[i] = v_[i] + (1 - gamma_) * h * a_[i] + gamma_ * h * a1_[i];
+      vd1_[i] = ((1 - am_) * a1_[i] + am_ * a_[i] - af_ * vd_[i]) / (1 - af_);
+    }
+    (void)y;
+  }
+
+  void set_state(const System& sys, std::vector<double>& out, const std::vector<double>& y, double h) const {
+    out = y;
+    sys.displace(out.data(), x_.data(), h);
+    sys.set_velocities(out.data(), v1_.data());
+  }
+
+  void residual(System& sys, const std::vector<double>& y, double t1, double h, std::vector<double>& r) {
+    ++residuals_;
+    step_state(y, h);
+    set_state(sys, ytrial_, y, h);
+    sys.static_forces(t1, ytrial_.data(), r.data());  // r = f, then the residual below
+    const Model& model = sys.model();
+    for (std::size_t b = 0; b < model.bodies.size(); ++b) {
+      const BodyDef& body = model.bodies[b];
+      if (!body.dynamic()) continue;
+      const int o = sys.velocity_offset(int(b));
+      for (int i = 0; i < 3; ++i) r[o + i] = body.mass * vd1_[o + i] - r[o + i];
+      if (body.kind != BodyKind::Rigid) continue;
+      const Vec3 w(v1_[o + 3], v1_[o + 4], v1_[o + 5]), wd(vd1_[o + 3], vd1_[o + 4], vd1_[o + 5]);
+      const Vec3 rot = body.inertia * wd + w.cross(body.inertia * w);
+      for (int i = 0; i < 3; ++i) r[o + 3 + i] = rot[i] - r[o + 3 + i];
+    }
+    if (m_) {
+      ConstraintSolver* cs = sys.constraint_solver();
+      cs->evaluate(EvalContext(t1, sys.workspace().kin.data()));
+      cs->transpose_times(x_.data() + nu_, gt_.data());
+      for (int i = 0; i < nu_; ++i) r[i] += gt_[i];
+      const double s = 1 / (beta_ * h * h);
+      for (int k = 0; k < m_; ++k) r[nu_ + k] = s * cs->row_data()[k].phi;
+    }
+  }
+
+  bool jacobian(System& sys, const std::vector<double>& y, double t1, double h) {
+    residual(sys, y, t1, h, r_);
+    for (const auto& cols : groups_) {
+      for (int c : cols) x_[c] += eps_;
+      residual(sys, y, t1, h, rp_);
+      for (int c : cols) {
+        x_[c] -= eps_;
+        for (std::size_t k = 0; k < col_rows_[c].size(); ++k)
+          A_.valuePtr()[index_[c][k]] = (rp_[col_rows_[c][k]] - r_[col_rows_[c][k]]) / eps_;
+      }
+    }
+    if (m_) {  // analytic: d(G^T lambda)/d lambda_k = G^T e_k, at the current iterate
+      residual(sys, y, t1, h, r_);
+      for (int k = 0; k < m_; ++k) {
+        unit_[k] = 1;
+        sys.constraint_solver()->transpose_times(unit_.data(), gt_.data());
+        unit_[k] = 0;
+        const int col = nu_ + k;
+        for (std::size_t j = 0; j < col_rows_[col].size(); ++j) A_.valuePtr()[index_[col][j]] = gt_[col_rows_[col][j]];
+      }
+    }
     return lu_.factor(A_);
   }
+
+  bool newton(System& sys, const std::vector<double>& y, double t1, double h) {
+    const int n = nu_ + m_;
+    for (int it = 0; it < 25; ++it) {
+      residual(sys, y, t1, h, r_);
+      for (int i = 0; i < n; ++i) r_[i] = -r_[i];
+      if (!lu_.solve(r_.data())) return false;
+      // Converged when the accelerations a_{n+1} = (dq - ...)/(beta h) have settled:
+      // a tolerance on the position correction alone would let the
+      // accelerations err by tol/(beta h^2).
+      double norm = 0, amax = 0;
+      for (int i = 0; i < n; ++i) x_[i] += r_[i];
+      for (int i = 0; i < nu_; ++i) amax = std::max(amax, std::abs(a_[i]));
+      for (int i = 0; i < nu_; ++i) norm = std::max(norm, std::abs(r_[i]) / (beta_ * h) / (tol_ * (1 + amax)));
+      if (!std::isfinite(norm)) return false;
+      if (norm < 1) {
+        if (!m_) return true;
+        residual(sys, y, t1, h, rp_);
+        double phi = 0;
+        for (int k = 0; k < m_; ++k) phi = std::max(phi, std::abs(rp_[nu_ + k]) * beta_ * h * h);
+        if (phi < 1e-10) return true;
+      }
+    }
+    return false;
+  }
+
   IntegrationResult fail(System& sys, long rhs0, SolverStats& stats, double t, const std::string& msg) {
-    stats.rhs_evaluations = sys.rhs_count() - rhs0;
+    stats.rhs_evaluations = sys.rhs_count() - rhs0 + residuals_;
     return {false, t, msg};
   }
 
-  double dt_, rho_, tol_, am_, af_, gamma_;
+  double dt_, rho_, tol_, am_, af_, gamma_, beta_;
+  const double eps_ = 1e-7;
+  int nu_ = 0, m_ = 0;
+  long residuals_ = 0;
+  std::vector<std::vector<int>> groups_, col_rows_, index_;
   Eigen::SparseMatrix<double> A_;
-  std::vector<int> diag_;
   SparseLU lu_;
+  std::vector<double> v_, a_, vd_, lam_, x_, r_, rp_, a1_, v1_, vd1_, unit_, gt_, ytrial_;
 };
 
 }  // namespace
@@ -144,11 +321,13 @@ void register_generalized_alpha(Registry& reg) {
   TypeInfo t;
   t.name = "generalized_alpha";
   t.category = Category::Solver;
-  t.summary = "implicit generalised-alpha (first-order form), fixed step, Newton with a coloured-FD sparse "
-              "Jacobian and KLU; rho_inf sets the high-frequency damping";
+  t.summary = "implicit generalised-alpha (Chung-Hulbert, Arnold-Bruls index-3 form on the rotation group), fixed "
+              "step, Newton with a coloured-FD sparse iteration matrix and KLU";
   t.params = {param("dt", PType::Number, "time step").u("s").gt(0).def(1e-3),
-              param("rho_inf", PType::Number, "spectral radius at infinite frequency").ge(0).le(1).def(0.8),
-              param("newton_tolerance", PType::Number, "relative size of the last Newton correction").gt(0).def(1e-8)};
+              param("rho_inf", PType::Number, "spectral radius at infinite frequency (1: no numerical damping)")
+                  .ge(0).le(1).def(0.8),
+              param("newton_tolerance", PType::Number, "largest change of the accelerations in the last Newton "
+                    "iteration, relative to 1 + max |a|").gt(0).def(1e-6)};
   t.make_solver = [](const ParamReader& r) {
     return std::make_shared<GeneralizedAlpha>(r.number("dt"), r.number("rho_inf"), r.number("newton_tolerance"));
   };
