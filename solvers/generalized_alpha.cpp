@@ -43,7 +43,7 @@ class GeneralizedAlpha : public Integrator {
     sys.rhs(t0, y.data(), yd.data());
     v_.assign(nu, 0), a_.assign(nu, 0), vd_.assign(nu, 0), lam_.assign(m, 0);
     sys.get_velocities(y.data(), v_.data());
-    accelerations_from(sys, yd, vd_);
+    sys.get_velocities(yd.data(), vd_.data());  // y' holds v' and omega' where y holds v and omega
     a_ = vd_;
     if (m) {
       const auto& l = sys.constraint_solver()->lambda();
@@ -77,7 +77,7 @@ class GeneralizedAlpha : public Integrator {
           return fail(sys, rhs0, stats, t1, msg.str());
         }
         // Accept: q, v, a, vd, lambda at n+1.
-        step_state(y, h);
+        step_state(h);
         std::vector<double>& yn = ytrial_;
         set_state(sys, yn, y, h);
         y = yn;
@@ -204,19 +204,14 @@ class GeneralizedAlpha : public Integrator {
     return int(std::lower_bound(inner + b, inner + e, r) - inner);
   }
 
-  void accelerations_from(const System& sys, const std::vector<double>& yd, std::vector<double>& out) const {
-    sys.get_velocities(yd.data(), out.data());  // ydot holds v' and omega' where y holds v and omega
-  }
-
   // a1, v1, vd1 from the unknown dq (x_ head) for step h.
-  void step_state(const std::vector<double>& y, double h) {
+  void step_state(double h) {
     a1_.resize(nu_), v1_.resize(nu_), vd1_.resize(nu_);
     for (int i = 0; i < nu_; ++i) {
       a1_[i] = (x_[i] - v_[i] - (0.5 - beta_) * h * a_[i]) / (beta_ * h);
       v1_[i] = v_[i] + (1 - gamma_) * h * a_[i] + gamma_ * h * a1_[i];
       vd1_[i] = ((1 - am_) * a1_[i] + am_ * a_[i] - af_ * vd_[i]) / (1 - af_);
     }
-    (void)y;
   }
 
   void set_state(const System& sys, std::vector<double>& out, const std::vector<double>& y, double h) const {
@@ -227,7 +222,7 @@ class GeneralizedAlpha : public Integrator {
 
   void residual(System& sys, const std::vector<double>& y, double t1, double h, std::vector<double>& r) {
     ++residuals_;
-    step_state(y, h);
+    step_state(h);
     set_state(sys, ytrial_, y, h);
     sys.static_forces(t1, ytrial_.data(), r.data());  // r = f, then the residual below
     const Model& model = sys.model();

@@ -116,7 +116,6 @@ class Idas : public Integrator {
     const auto times = output_times(t0, t_end, dt_out);
     sink.sample(t0, y.data());
     long steps_before = 0, fails_before = 0;
-    restarts_ = 0;
     for (std::size_t j = 1; j < times.size(); ++j) {
       double tret = times[j - 1];
       int flag = IDASolve(mem, times[j], &tret, yy, yp, IDA_NORMAL);
@@ -156,7 +155,6 @@ class Idas : public Integrator {
         IDAGetNumSteps(mem, &s);
         IDAGetNumErrTestFails(mem, &e);
         steps_before += s, fails_before += e;
-        ++restarts_;
         sys.project(times[j], y.data());
         std::copy(y.begin(), y.end(), NV_DATA_S(yy));
         sys.rhs(times[j], y.data(), NV_DATA_S(yp));
@@ -184,7 +182,6 @@ class Idas : public Integrator {
 
  private:
   double rtol_, atol_, max_step_, drift_limit_;
-  long restarts_ = 0;
 };
 
 }  // namespace

@@ -263,7 +263,13 @@ TEST(Loader, NoInputCrashesTheLoader) {
                 { "name": "u", "type": "bushing", "body1": "b", "body2": "p", "stiffness": [1, 1, 1, 1, 1, 1] },
                 { "name": "e", "type": "external", "body": "b", "force": ["tab", 0, 1], "frame": "body" },
                 { "name": "a", "type": "shock_absorber", "from": "v", "to": "b", "S1": 1, "S2": 2, "delta1": 0.1, "delta2": 1 } ],
-    "analysis": [ { "type": "dynamic", "t_end": 1, "solver": { "type": "rk4", "dt": 0.1 } } ],
+    "joints": [ { "name": "h", "type": "revolute", "body1": "v", "body2": "b", "at": "v.tip", "axis": [0, 1, 0] },
+                { "name": "d", "type": "prescribed", "joint": "h", "motion": "pay" },
+                { "name": "s", "type": "spherical", "body1": "b", "body2": "p", "at": [0, 0, 5] },
+                { "name": "pp", "type": "prescribed_point", "point": "p", "reference": "v", "axis": [1, 0, 0], "motion": "pay" } ],
+    "constraints": { "baumgarte_alpha": 1, "projection": true },
+    "analysis": [ { "type": "static", "load_steps": 2, "time": 0.5 },
+                  { "type": "dynamic", "t_end": 1, "solver": { "type": "rk4", "dt": 0.1 } } ],
     "output": { "dt": 0.1, "channels": ["r.tension"] },
     "cases": { "x": { "parameters": { "m": 5 } } } })");
   ASSERT_TRUE(test::compile_ok(scene.dump()));
