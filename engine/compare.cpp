@@ -124,6 +124,14 @@ int compare_solvers(const json& scene, const Registry& reg, const std::filesyste
     const auto t0 = std::chrono::steady_clock::now();
     double t = 0;
     for (const auto& st : model->stages) {
+      if (st.static_solver) {  // statics first, as in a run: every solver starts from the equilibrium
+        const StaticResult sr = st.static_solver->solve(sys, y, t);
+        if (!sr.ok) {
+          rec.ok = false, rec.message = sr.message;
+          break;
+        }
+        continue;
+      }
       SolverStats s;
       const IntegrationResult res = st.solver->integrate(sys, y, t, t + st.t_end, model->output_dt, sink, s);
       rec.stats.steps += s.steps, rec.stats.rhs_evaluations += s.rhs_evaluations;

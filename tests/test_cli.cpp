@@ -169,5 +169,14 @@ TEST(Cli, CompareRunsEverySolverAgainstAReference) {
   EXPECT_EQ(line.rfind("rk4:dt=0.0001,1,", 0), 0u) << line;
   EXPECT_LT(std::stod(line.substr(line.rfind(',') + 1)), 1.0);
   EXPECT_EQ(run_offdyn("compare " + src("models/examples/snap_load.json") + " --solvers rk4:dt=abc").code, 2);
+  // A scene with a static stage first: every solver starts from the equilibrium.
+  const std::string st = write("static_then_dynamic.json", R"({
+    "bodies": [ { "name": "b", "type": "point_mass", "mass": 10, "position": [0, 0, -1] } ],
+    "forces": [ { "name": "k", "type": "spring_damper", "from": [0, 0, 0], "to": "b", "stiffness": 1000, "free_length": 1 } ],
+    "analysis": [ { "type": "static" }, { "type": "dynamic", "t_end": 1 } ],
+    "output": { "dt": 0.1, "channels": ["b.position.z"] } })");
+  const Result s = run_offdyn("compare " + st + " --solvers rk4:dt=1e-3,generalized_alpha --out " + out);
+  EXPECT_EQ(s.code, 0) << s.output;
+  EXPECT_EQ(s.output.find("failed"), std::string::npos) << s.output;
   EXPECT_EQ(run_offdyn("compare " + src("models/examples/snap_load.json") + " --solvers rk9").code, 2);
 }
