@@ -261,6 +261,7 @@ int run_model(const Model& model, const RunOptions& opt) {
     }
     t += st.t_end;
   }
+  if (writer.rows() == 0) writer.sample(t, y.data());  // statics only: one row at the equilibrium
   writer.close();
   progress.done();
   nlohmann::json summary = {{"scene", opt.scene_file},

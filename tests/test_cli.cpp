@@ -178,5 +178,14 @@ TEST(Cli, CompareRunsEverySolverAgainstAReference) {
   const Result s = run_offdyn("compare " + st + " --solvers rk4:dt=1e-3,generalized_alpha --out " + out);
   EXPECT_EQ(s.code, 0) << s.output;
   EXPECT_EQ(s.output.find("failed"), std::string::npos) << s.output;
+  // --t-end 0 runs the statics only: static.json and one row at the equilibrium.
+  const std::string sdir = testing::TempDir() + "/cli_statics_only";
+  const Result so = run_offdyn("run " + st + " --t-end 0 --quiet --out " + sdir);
+  ASSERT_EQ(so.code, 0) << so.output;
+  const auto eq = nlohmann::json::parse(read(sdir + "/static.json"));
+  EXPECT_NEAR(eq["b.position.z"].get<double>(), -1 - 10 * 9.81 / 1000, 1e-6);
+  EXPECT_NEAR(eq["k.tension"].get<double>(), 98.1, 1e-3);
+  const std::string rows = read(sdir + "/timeseries.csv");
+  EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 2);
   EXPECT_EQ(run_offdyn("compare " + src("models/examples/snap_load.json") + " --solvers rk9").code, 2);
 }
