@@ -36,10 +36,7 @@ class PrescribedJoint : public Constraint {
 };
 
 void build(const ParamReader& r, ModelBuilder& b) {
-  auto d = std::make_unique<PrescribedJoint>();
-  d->name = r.str("name");
-  d->type = "prescribed";
-  d->pointer = r.pointer();
+  auto d = new_element<PrescribedJoint>(r);
   const Constraint* c = b.constraint(r.str("joint"), r.ptr("joint"));
   d->motion = b.motion(r.str("motion"), r.ptr("motion"), false);
   if (!c || !d->motion) return;

@@ -34,10 +34,7 @@ class PrescribedPoint : public Constraint {
 };
 
 void build(const ParamReader& r, ModelBuilder& b) {
-  auto d = std::make_unique<PrescribedPoint>();
-  d->name = r.str("name");
-  d->type = "prescribed_point";
-  d->pointer = r.pointer();
+  auto d = new_element<PrescribedPoint>(r);
   const auto p = b.point(r, "point");
   d->body1 = b.body(r.str("reference"), r.ptr("reference"));
   d->motion = b.motion(r.str("motion"), r.ptr("motion"), false);

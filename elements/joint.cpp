@@ -57,10 +57,7 @@ std::vector<ParamSpec> rigid_joint_params(bool with_axis) {
 }
 
 void build_rigid_joint(const ParamReader& r, ModelBuilder& b, RigidJoint::Kind kind) {
-  auto j = std::make_unique<RigidJoint>();
-  j->name = r.str("name");
-  j->type = r.str("type");
-  j->pointer = r.pointer();
+  auto j = new_element<RigidJoint>(r);
   j->kind = kind;
   j->body1 = b.body(r.str("body1"), r.ptr("body1"));
   j->body2 = b.body(r.str("body2"), r.ptr("body2"));
