@@ -124,14 +124,11 @@ TEST(Idas, StopsAtSwitchesAndGetsTheSnapLoad) {
                   "stiffness": 1e10 } ],
     "analysis": [ { "type": "dynamic", "t_end": 0.6, "solver": { "type": "idas", "rtol": 1e-9, "atol": 1e-11 } } ] })");
   ASSERT_TRUE(m);
-  System sys(*m);
-  auto y = sys.initial_state();
-  test::Recorder rec;
-  rec.n = int(y.size());
-  SolverStats st;
-  const auto res = m->stages[0].solver->integrate(sys, y, 0, 0.6, 1e-4, rec, st);
-  ASSERT_TRUE(res.ok) << res.message;
-  EXPECT_GE(st.switch_events, 2);  // taut at t = 0.2 s, lift-off at ~0.22 s
+  const auto run = test::integrate(*m, 1e-4);
+  ASSERT_TRUE(run.result.ok) << run.result.message;
+  const auto& rec = run.rec;
+  System sys(*m);  // for the channel values
+  EXPECT_GE(run.stats.switch_events, 2);  // taut at t = 0.2 s, lift-off at ~0.22 s
   double peak = 0, t_peak = 0;
   for (std::size_t i = 0; i < rec.t.size(); ++i) {
     const double T = test::channel_value(sys, "hoist.tension", rec.t[i], rec.y[i])[0];
@@ -139,5 +136,5 @@ TEST(Idas, StopsAtSwitchesAndGetsTheSnapLoad) {
   }
   const double ref = 1e4 * 9.81 + 0.5 * std::sqrt(5e9 / (1000 - 0.5 * t_peak) * 1e4);
   // Same budget as V7 with rk4 (deck compliance, stiffness change).
-  EXPECT_NEAR(peak / ref, 1.0, 2e-3) << "switch events " << st.switch_events;
+  EXPECT_NEAR(peak / ref, 1.0, 2e-3) << "switch events " << run.stats.switch_events;
 }

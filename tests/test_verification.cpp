@@ -181,12 +181,10 @@ TEST(V7_SnapLoad, PeakTensionMatchesEnergyBalance) {
                 -g, v, v, L0 - 0.1, m, -m * g / kc, EA, L0, kc);
   auto model = test::compile_ok(scene);
   ASSERT_TRUE(model);
-  System sys(*model);
-  auto y = sys.initial_state();
-  test::Recorder rec;
-  rec.n = int(y.size());
-  SolverStats st;
-  ASSERT_TRUE(model->stages[0].solver->integrate(sys, y, 0, 1.2, 1e-4, rec, st).ok);
+  const auto run = test::integrate(*model, 1e-4);
+  ASSERT_TRUE(run.result.ok) << run.result.message;
+  const auto& rec = run.rec;
+  System sys(*model);  // for the channel values
   // The first peak after lift-off. With v sqrt(k m) > m g the rope goes slack
   // again afterwards and each later snatch peaks anew, so take the first.
   double peak = 0, L_at_peak = L0;
