@@ -83,6 +83,23 @@ void ConstraintSolver::body_row(const Entry& e, double g[6]) const {
   for (int i = 0; i < 3; ++i) g[3 + i] = jb[i];
 }
 
+void ConstraintSolver::minv_times(int b, const double* g, double* out) const {
+  const BodyDef& body = model_.bodies[b];
+  const int n = body.kind == BodyKind::Rigid ? 6 : 3;
+  if (minv_used_ && minv_used_[b]) {
+    for (int i = 0; i < n; ++i) {
+      out[i] = 0;
+      for (int j = 0; j < n; ++j) out[i] += minv_[b](i, j) * g[j];
+    }
+    return;
+  }
+  for (int i = 0; i < 3; ++i) out[i] = g[i] / body.mass;
+  if (n == 6) {
+    const Vec3 w = body.inertia_inv * Vec3(g[3], g[4], g[5]);
+    for (int i = 0; i < 3; ++i) out[3 + i] = w[i];
+  }
+}
+
 bool ConstraintSolver::factorize() {
   if (Sd_.size()) Sd_.setZero();
   else std::fill(Ss_.valuePtr(), Ss_.valuePtr() + Ss_.nonZeros(), 0.0);
@@ -92,15 +109,10 @@ bool ConstraintSolver::factorize() {
     const auto& list = per_body_[b];
     if (list.empty()) continue;
     const BodyDef& body = model_.bodies[b];
-    const double im = 1.0 / body.mass;
     for (const auto& a : list) {
       body_row(a, g);
       double mg[6];  // M^-1 g
-      for (int i = 0; i < 3; ++i) mg[i] = im * g[i];
-      if (body.kind == BodyKind::Rigid) {
-        const Vec3 w = body.inertia_inv * Vec3(g[3], g[4], g[5]);
-        for (int i = 0; i < 3; ++i) mg[3 + i] = w[i];
-      }
+      minv_times(int(b), g, mg);
       const int n = body.kind == BodyKind::Rigid ? 6 : 3;
       for (const auto& c : list) {
         if (a.row < c.row) continue;
@@ -154,12 +166,7 @@ void ConstraintSolver::apply_GT(const Eigen::VectorXd& mu, double* du) const {
       body_row(e, g);
       for (int i = 0; i < n; ++i) gt[i] += g[i] * mu[e.row];
     }
-    double* d = du + uoff_[b];
-    for (int i = 0; i < 3; ++i) d[i] = gt[i] / body.mass;
-    if (n == 6) {
-      const Vec3 w = body.inertia_inv * Vec3(gt[3], gt[4], gt[5]);
-      for (int i = 0; i < 3; ++i) d[3 + i] = w[i];
-    }
+    minv_times(int(b), gt, du + uoff_[b]);
   }
 }
 
@@ -210,11 +217,9 @@ bool ConstraintSolver::accelerations(const double* u, double* acc, double alpha,
       for (int i = 0; i < n; ++i) gt[i] += g[i] * lambda_[e.row];
     }
     double* a = acc + uoff_[bb];
-    for (int i = 0; i < 3; ++i) a[i] -= gt[i] / body.mass;
-    if (n == 6) {
-      const Vec3 w = body.inertia_inv * Vec3(gt[3], gt[4], gt[5]);
-      for (int i = 0; i < 3; ++i) a[3 + i] -= w[i];
-    }
+    double d[6];
+    minv_times(int(bb), gt, d);
+    for (int i = 0; i < n; ++i) a[i] -= d[i];
   }
   return true;
 }

@@ -42,6 +42,9 @@ class ConstraintSolver {
   double max_abs_phi() const;
   int velocity_size() const { return nu_; }
   int velocity_offset(int body) const { return uoff_[body]; }
+  // Bodies with fluid added mass: per body the inverse of M + Ma in velocity
+  // coordinates, used where used[b] is set (owned by the System).
+  void set_mass_inverse(const Mat6* minv, const char* used) { minv_ = minv, minv_used_ = used; }
 
  private:
   struct Entry {     // one row's Jacobian block on one dynamic body
@@ -53,6 +56,9 @@ class ConstraintSolver {
   bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x);
   void apply_GT(const Eigen::VectorXd& mu, double* du) const;  // du = M^-1 G^T mu
   void body_row(const Entry& e, double g[6]) const;            // G row block in u coordinates
+  void minv_times(int b, const double* g, double* out) const;  // out = M_b^-1 g
+  const Mat6* minv_ = nullptr;
+  const char* minv_used_ = nullptr;
 
   const Model& model_;
   int m_ = 0, nu_ = 0;

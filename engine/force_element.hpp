@@ -33,6 +33,9 @@ class EvalContext {
     return k.v + k.w.cross(x - k.r);
   }
   const double t;
+  // Fraction of gravity applied (static load stepping ramps it from 0 to 1);
+  // elements with weight-like loads (buoyancy) scale them by it too.
+  double gravity_scale = 1.0;
 
  private:
   const BodyKin* kin_;
@@ -50,6 +53,31 @@ class Loads {
 
  private:
   BodyLoad* loads_;
+};
+
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// Added mass that elements put into the mass matrix (not as a force): per
+// body a 6x6 block in world axes about the body origin, acting on
+// (acceleration of the origin, angular acceleration).
+class AddedMass {
+ public:
+  AddedMass(Mat6* blocks, char* used) : blocks_(blocks), used_(used) {}
+  // A translational added mass A (world, 3x3) at world point x of body b,
+  // whose origin is at `origin`: the force on the point is -A (a + alpha x d).
+  void add_at(int b, const Mat3& A, const Vec3& x, const Vec3& origin) {
+    const Mat3 D = skew(x - origin);
+    Mat6& M = blocks_[b];
+    M.topLeftCorner<3, 3>() += A;
+    M.topRightCorner<3, 3>() -= A * D;
+    M.bottomLeftCorner<3, 3>() += D * A;
+    M.bottomRightCorner<3, 3>() -= D * A * D;
+    used_[b] = 1;
+  }
+
+ private:
+  Mat6* blocks_;
+  char* used_;
 };
 
 // A spring of the element for the time-step advice: stiffness k (N/m, or
@@ -73,6 +101,9 @@ class ForceElement {
   // so that no step straddles a kink.
   virtual int switch_count() const { return 0; }
   virtual void switches(const EvalContext& ctx, double* g) const {}
+  // Fluid added mass: elements that have it say so and add it in added_mass().
+  virtual bool has_added_mass() const { return false; }
+  virtual void added_mass(const EvalContext& ctx, AddedMass& m) const {}
   // Its stiffest springs, for the stability limit of explicit solvers (none by default).
   virtual std::vector<StiffnessEstimate> stiffness() const { return {}; }
 

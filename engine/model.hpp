@@ -8,6 +8,7 @@
 
 #include "engine/body.hpp"
 #include "engine/constraint.hpp"
+#include "engine/environment.hpp"
 #include "engine/force_element.hpp"
 #include "engine/motion.hpp"
 
@@ -48,6 +49,8 @@ struct ConstraintSettings {
 struct Model {
   std::string name;
   Vec3 gravity{0, 0, -9.81};
+  // The sea, wind and seabed (calm water with default density unless the scene has "environment").
+  std::shared_ptr<const Environment> environment = std::make_shared<Environment>();
   std::vector<BodyDef> bodies;  // index 0 is always ground
   std::map<std::string, int> body_index;
   std::vector<std::unique_ptr<Motion>> motions;

@@ -51,6 +51,8 @@ class ModelBuilder {
   const Constraint* constraint(const std::string& name, const std::string& ptr);
 
   Model& model() { return model_; }
+  // The scene's environment (built before motions, bodies and forces).
+  const Environment& environment() const { return *model_.environment; }
   Diagnostics& diag() { return diag_; }
   const Parameters& parameters() const { return params_; }
   // Relative file names in a scene are relative to the scene's folder.

@@ -34,6 +34,11 @@ struct ScalarSource {
   double operator()(double t) const { return motion ? motion->scalar(t).value : constant; }
 };
 
+// A pose from six DOF time series (surge, sway, heave along world axes; roll,
+// pitch, yaw applied in ZYX order), with the angular velocity and
+// acceleration from the Euler-angle rates.
+PoseSample pose_from_dofs(const ScalarSample q[6]);
+
 // C2 smooth step 0 -> 1 over [0, T] (10s^3 - 15s^4 + 6s^5) with derivatives:
 // fades motions in without a jump in velocity or acceleration.
 ScalarSample smooth_ramp(double t, double T);

@@ -150,6 +150,11 @@ json object_schema(const std::vector<ParamSpec>& ps) {
 
 std::string registry_listing(const Registry& reg) {
   std::ostringstream o;
+  if (const EnvironmentInfo* env = reg.environment()) {
+    o << "== environment ==\n" << env->summary << '\n';
+    list_params(o, env->params, "    ");
+    o << '\n';
+  }
   for (Category c : kAll) {
     const auto types = reg.list(c);
     if (types.empty()) continue;
@@ -176,6 +181,12 @@ std::string registry_markdown(const Registry& reg) {
        "Generated from the registry by `offdyn list --markdown`; do not edit by hand\n"
        "(a test fails when this file is stale). Keys common to all types: `name`\n"
        "(bodies, forces) and `type`. Numbers may be `\"=expression\"` strings.\n\n";
+  if (const EnvironmentInfo* env = reg.environment()) {
+    o << "## The environment (`environment`)\n\n" << env->summary << "\n\n"
+      << "| key | type | unit | default | meaning |\n|---|---|---|---|---|\n";
+    markdown_params(o, env->params, "");
+    o << '\n';
+  }
   for (Category c : kAll) {
     const auto types = reg.list(c);
     if (types.empty()) continue;

@@ -27,6 +27,15 @@ using SolverFn = std::function<std::shared_ptr<Integrator>(const ParamReader&)>;
 class StaticSolver;
 using StaticFn = std::function<std::shared_ptr<StaticSolver>(const ParamReader&)>;
 
+class Environment;
+using EnvironmentFn = std::function<std::shared_ptr<Environment>(const ParamReader&, ModelBuilder&)>;
+// The scene's "environment" object: one per build, registered by the sea module.
+struct EnvironmentInfo {
+  std::string summary;
+  std::vector<ParamSpec> params;
+  EnvironmentFn build;
+};
+
 struct TypeInfo {
   std::string name;
   Category category = Category::Force;
@@ -47,12 +56,15 @@ class Registry {
   const TypeInfo* find(Category c, const std::string& name) const;
   std::vector<const TypeInfo*> list(Category c) const;
   std::vector<std::string> names(Category c) const;
+  void set_environment(EnvironmentInfo info) { environment_ = std::make_shared<EnvironmentInfo>(std::move(info)); }
+  const EnvironmentInfo* environment() const { return environment_.get(); }
   // Where newly added types come from ("built-in" or a plugin path).
   void set_origin(std::string origin) { origin_ = std::move(origin); }
 
  private:
   std::map<std::pair<Category, std::string>, TypeInfo> types_;
   std::string origin_ = "built-in";
+  std::shared_ptr<EnvironmentInfo> environment_;
 };
 
 // The full parameter list of a type as the scene sees it (name and type first).

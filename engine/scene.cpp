@@ -30,7 +30,8 @@ const std::vector<ParamSpec>& top_level_specs() {
       param("parameters", PType::Any, "named numbers and \"=expressions\" usable anywhere a number goes"),
       param("plugins", PType::StringList, "shared libraries with element types (loaded only with --allow-plugins)"),
       param("gravity", PType::Vec3, "gravitational acceleration, world axes").u("m/s^2").def({0, 0, -9.81}),
-      param("environment", PType::Object, "sea, current, waves, seabed and wind (not in this version)").with({}),
+      param("environment", PType::Object, "water, current, waves, seabed and wind (see the environment reference)"),
+      param("probes", PType::Any, "array of sea probes {\"name\", \"at\"}: elevation, velocity, acceleration, pressure"),
       param("motions", PType::Object, "named prescribed time functions"),
       param("bodies", PType::Any, "array of bodies"),
       param("assemblies", PType::Any, "array of assemblies (lines)"),
@@ -283,6 +284,16 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
   ground.type = "ground";
   b.add_body(ground);
 
+  // The environment first: motions (RAOs) and forces (Morison, seabed, wind) read it.
+  if (top.has("environment") && top.raw("environment").is_object()) {
+    if (const EnvironmentInfo* env = reg.environment()) {
+      ParamReader er(top.raw("environment"), "/environment", env->params, params, diag, "the environment");
+      if (er.valid())
+        if (auto e = env->build(er, b)) model->environment = std::move(e);
+    } else {
+      diag.error("/environment", "this build has no sea module", "", "a scene without 'environment'");
+    }
+  }
   if (scene.contains("motions") && scene["motions"].is_object())
     for (const auto& [name, m] : scene["motions"].items())
       build_item(reg, Category::Motion, m, "/motions/" + pointer_token(name), name, b);
@@ -291,6 +302,19 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
   build_section(reg, Category::Assembly, scene, b);
   build_section(reg, Category::Joint, scene, b);
   build_section(reg, Category::Force, scene, b);
+  // Probes are force elements of type "probe" that apply no load.
+  if (top.has("probes")) {
+    const json& probes = top.raw("probes");
+    if (!probes.is_array()) {
+      diag.error("/probes", "probes must be an array", short_dump(probes), "[ {\"name\": ..., \"at\": [x, y, z]}, ... ]");
+    } else {
+      for (std::size_t i = 0; i < probes.size(); ++i) {
+        json item = probes[i];
+        if (item.is_object() && !item.contains("type")) item["type"] = "probe";
+        build_item(reg, Category::Force, item, "/probes/" + std::to_string(i), name_of(item), b);
+      }
+    }
+  }
 
   // Analysis stages; without any, one dynamic stage with the defaults.
   const bool listed = top.has("analysis") && top.raw("analysis").is_array();

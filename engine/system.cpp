@@ -15,8 +15,16 @@ System::System(const Model& model) : model_(model) {
   uoff_.assign(model.bodies.size(), -1);
   for (std::size_t b = 0; b < model.bodies.size(); ++b)
     if (model.bodies[b].dynamic()) uoff_[b] = nu_, nu_ += model.bodies[b].kind == BodyKind::Rigid ? 6 : 3;
+  for (const auto& f : model.forces)
+    if (f->has_added_mass()) added_elements_.push_back(f.get());
+  if (!added_elements_.empty()) {
+    added_world_.assign(model.bodies.size(), Mat6::Zero());
+    added_u_ = minv_ = added_world_;
+    added_used_.assign(model.bodies.size(), 0);
+  }
   if (!model.constraints.empty()) {
     constraints_ = std::make_unique<ConstraintSolver>(model);
+    if (has_added_mass()) constraints_->set_mass_inverse(minv_.data(), added_used_.data());
     const int nu = constraints_->velocity_size();
     u_.assign(nu, 0.0), acc_.assign(nu, 0.0), du_.assign(nu, 0.0), res_.assign(constraints_->rows(), 0.0);
   }
@@ -98,6 +106,7 @@ void System::kinematics(double t, const double* y) {
 void System::static_forces(double t, const double* y, double* f) {
   kinematics(t, y);
   apply_loads(t);
+  if (has_added_mass()) compute_added_mass(t);  // for implicit solvers' residuals
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     const BodyDef& b = model_.bodies[i];
     if (!b.dynamic()) continue;
@@ -115,16 +124,64 @@ void System::apply_loads(double t) {
     ws_.loads[i].force = b.dynamic() ? Vec3(gravity_scale_ * b.mass * model_.gravity) : Vec3::Zero();
     ws_.loads[i].moment.setZero();
   }
-  const EvalContext ctx(t, ws_.kin.data());
+  EvalContext ctx(t, ws_.kin.data());
+  ctx.gravity_scale = gravity_scale_;
   Loads loads(ws_.loads.data());
   for (std::size_t e = 0; e < model_.forces.size(); ++e)
     model_.forces[e]->apply(ctx, loads, ws_.outputs.data() + model_.force_output_offset[e]);
+}
+
+// M + Ma in velocity coordinates (v world, omega body): T^T Ma T with
+// T = diag(I, R), since the world angular acceleration is R omega_body'.
+void System::compute_added_mass(double t) {
+  std::fill(added_used_.begin(), added_used_.end(), 0);
+  for (std::size_t b = 0; b < model_.bodies.size(); ++b)
+    if (model_.bodies[b].dynamic()) added_world_[b].setZero();
+  const EvalContext ctx(t, ws_.kin.data());
+  AddedMass am(added_world_.data(), added_used_.data());
+  for (const ForceElement* e : added_elements_) e->added_mass(ctx, am);
+  for (std::size_t b = 0; b < model_.bodies.size(); ++b) {
+    const BodyDef& body = model_.bodies[b];
+    if (!added_used_[b] || !body.dynamic()) {
+      added_used_[b] = 0;
+      continue;
+    }
+    const Mat3& R = ws_.kin[b].R;
+    const Mat6& A = added_world_[b];
+    Mat6& Au = added_u_[b];
+    Au.setZero();
+    Au.topLeftCorner<3, 3>() = A.topLeftCorner<3, 3>();
+    Mat6 M = Mat6::Identity();
+    if (body.kind == BodyKind::Rigid) {
+      Au.topRightCorner<3, 3>() = A.topRightCorner<3, 3>() * R;
+      Au.bottomLeftCorner<3, 3>() = R.transpose() * A.bottomLeftCorner<3, 3>();
+      Au.bottomRightCorner<3, 3>() = R.transpose() * A.bottomRightCorner<3, 3>() * R;
+      M.setZero();
+      M.topLeftCorner<3, 3>() = body.mass * Mat3::Identity();
+      M.bottomRightCorner<3, 3>() = body.inertia;
+      M += Au;
+    } else {
+      M.topLeftCorner<3, 3>() = body.mass * Mat3::Identity() + Au.topLeftCorner<3, 3>();
+    }
+    minv_[b] = M.inverse();
+    if (body.kind != BodyKind::Rigid) minv_[b].bottomRightCorner<3, 3>().setZero();
+  }
+}
+
+void System::add_added_mass_times(const double* acc, double* r) const {
+  for (std::size_t b = 0; b < model_.bodies.size(); ++b) {
+    if (!added_used_.size() || !added_used_[b]) continue;
+    const int o = uoff_[b], n = model_.bodies[b].kind == BodyKind::Rigid ? 6 : 3;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) r[o + i] += added_u_[b](i, j) * acc[o + j];
+  }
 }
 
 void System::rhs(double t, const double* y, double* ydot) {
   ++rhs_count_;
   kinematics(t, y);
   apply_loads(t);
+  if (has_added_mass()) compute_added_mass(t);
   const EvalContext ctx(t, ws_.kin.data());
   // Unconstrained accelerations a0 = M^-1 f (Euler's equations for rotation).
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
@@ -138,6 +195,17 @@ void System::rhs(double t, const double* y, double* ydot) {
       const Vec3 wb(s[rl::w], s[rl::w + 1], s[rl::w + 2]);
       const Vec3 tau = k.R.transpose() * L.moment;
       k.alpha = b.inertia_inv * (tau - wb.cross(b.inertia * wb));  // body axes until below
+    }
+    if (has_added_mass() && added_used_[i]) {  // (M + Ma)^-1 (f - gyroscopic terms)
+      Eigen::Matrix<double, 6, 1> f = Eigen::Matrix<double, 6, 1>::Zero();
+      f.head<3>() = L.force;
+      if (b.kind == BodyKind::Rigid) {
+        const Vec3 wb(s[rl::w], s[rl::w + 1], s[rl::w + 2]);
+        f.tail<3>() = k.R.transpose() * L.moment - wb.cross(b.inertia * wb);
+      }
+      const Eigen::Matrix<double, 6, 1> a = minv_[i] * f;
+      k.a = a.head<3>();
+      if (b.kind == BodyKind::Rigid) k.alpha = a.tail<3>();
     }
   }
   if (has_constraints()) {

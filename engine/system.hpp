@@ -55,6 +55,10 @@ class System {
   int velocity_size() const { return nu_; }
   int velocity_offset(int body) const { return uoff_[body]; }
   ConstraintSolver* constraint_solver() { return constraints_.get(); }
+  // Fluid added mass (elements with has_added_mass()): whether there is any,
+  // and r += Ma u' in velocity coordinates at the last evaluation.
+  bool has_added_mass() const { return !added_elements_.empty(); }
+  void add_added_mass_times(const double* acc, double* r) const;
   void update_kinematics(double t, const double* y) { kinematics(t, y); }
 
   const Model& model() const { return model_; }
@@ -65,6 +69,7 @@ class System {
   void kinematics(double t, const double* y);
   void apply_loads(double t);
   void gather_velocities(const double* y);
+  void compute_added_mass(double t);
   void normalise_quaternions(double* y) const;
   const Model& model_;
   std::unique_ptr<ConstraintSolver> constraints_;
@@ -76,6 +81,11 @@ class System {
   double gravity_scale_ = 1.0;
   std::vector<int> uoff_;
   int nu_ = 0;
+  // Added mass: elements that have it; per body the world block, whether it
+  // is used, the block in velocity coordinates and the inverse of M + Ma.
+  std::vector<const ForceElement*> added_elements_;
+  std::vector<Mat6> added_world_, added_u_, minv_;
+  std::vector<char> added_used_;
 };
 
 }  // namespace offdyn

@@ -1,4 +1,6 @@
-# Offshore modules (sea, vessel motion, Morison, seabed, wind) arrive with the
-# sea issue; the target exists so the layout of DESIGN.md holds from the start.
-add_library(offdyn_modules STATIC register.cpp)
+# Offshore modules: the sea (water, current, waves, spectra), probes, Morison
+# loads with buoyancy and added mass, seabed, wind, and RAO vessel motion.
+add_library(offdyn_modules STATIC
+  register.cpp sea/sea.cpp sea/waves.cpp sea/spectrum.cpp
+  probe.cpp morison.cpp seabed.cpp wind.cpp rao_table.cpp rao_motion.cpp)
 target_link_libraries(offdyn_modules PUBLIC offdyn_elements)

@@ -1,9 +1,17 @@
 #include "modules/register.hpp"
 
+#include "modules/modules.hpp"
+#include "modules/sea/sea.hpp"
+
 namespace offdyn {
 
-void register_modules(Registry&) {
-  // The sea, vessel motion, Morison loads, buoyancy, seabed and wind register here.
+void register_modules(Registry& reg) {
+  register_sea(reg);
+  register_probe(reg);
+  register_morison(reg);
+  register_seabed(reg);
+  register_wind(reg);
+  register_rao_motion(reg);
 }
 
 }  // namespace offdyn

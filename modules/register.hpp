@@ -1,4 +1,5 @@
-// Registration of the offshore module types (none yet in this version).
+// Registration of the offshore module types: the sea (environment), probes,
+// Morison loads, seabed, wind and RAO vessel motion.
 #pragma once
 #include "engine/registry.hpp"
 

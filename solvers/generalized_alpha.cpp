@@ -236,6 +236,7 @@ class GeneralizedAlpha : public Integrator {
       const Vec3 rot = body.inertia * wd + w.cross(body.inertia * w);
       for (int i = 0; i < 3; ++i) r[o + 3 + i] = rot[i] - r[o + 3 + i];
     }
+    sys.add_added_mass_times(vd1_.data(), r.data());  // fluid added mass (Morison)
     if (m_) {
       ConstraintSolver* cs = sys.constraint_solver();
       cs->evaluate(EvalContext(t1, sys.workspace().kin.data()));

@@ -149,11 +149,12 @@ TEST(Loader, HarmonicTermNeedsExactlyOneFrequency) {
   EXPECT_NE(e.find("/motions/d/roll/1: give exactly one of 'omega' and 'period'"), std::string::npos) << e;
 }
 
-TEST(Loader, UnsupportedSectionsAreErrorsNotIgnored) {
-  const std::string e = compile_errors(R"({ "environment": { "water": { "depth": 100 } },
+TEST(Loader, UnknownKeysAndTypesAreErrorsNotIgnored) {
+  const std::string e = compile_errors(R"({ "environment": { "water": { "depht": 100 } },
     "joints": [ { "name": "j", "type": "universal" } ], "analysis": [ { "type": "static", "load_step": 2 } ],
     "outptu": {} })");
-  EXPECT_NE(e.find("/environment/water: unknown key 'water'"), std::string::npos) << e;
+  EXPECT_NE(e.find("/environment/water/depht: unknown key 'depht'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'depth'"), std::string::npos) << e;
   EXPECT_NE(e.find("/joints/0/type: unknown joint type 'universal'"), std::string::npos) << e;
   EXPECT_NE(e.find("/analysis/0/load_step: unknown key 'load_step'"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'load_steps'"), std::string::npos) << e;

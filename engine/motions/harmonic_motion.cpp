@@ -37,22 +37,7 @@ class HarmonicMotion : public Motion {
   PoseSample pose(double t) const override {
     ScalarSample q[6];
     for (int i = 0; i < 6; ++i) q[i] = series(i, t);
-    PoseSample p;
-    p.offset = {q[0].value, q[1].value, q[2].value};
-    p.velocity = {q[0].rate, q[1].rate, q[2].rate};
-    p.acceleration = {q[0].accel, q[1].accel, q[2].accel};
-    const double yaw = q[5].value, pitch = q[4].value, roll = q[3].value;
-    p.rotation = euler_zyx_to_matrix(yaw, pitch, roll);
-    // w = yaw' ez + pitch' e2 + roll' e3 with e2 = Rz ey, e3 = Rz Ry ex.
-    const Vec3 e1 = Vec3::UnitZ();
-    const Mat3 Rz = euler_zyx_to_matrix(yaw, 0, 0), Rzy = euler_zyx_to_matrix(yaw, pitch, 0);
-    const Vec3 e2 = Rz * Vec3::UnitY(), e3 = Rzy * Vec3::UnitX();
-    const Vec3 w1 = q[5].rate * e1, w12 = w1 + q[4].rate * e2;
-    p.omega = w12 + q[3].rate * e3;
-    // d/dt of each term: axes e2, e3 turn with w1 and w12 respectively.
-    p.alpha = q[5].accel * e1 + q[4].accel * e2 + q[4].rate * w1.cross(e2) + q[3].accel * e3 +
-              q[3].rate * w12.cross(e3);
-    return p;
+    return pose_from_dofs(q);
   }
 };
 
@@ -87,6 +72,25 @@ void build(const ParamReader& r, ModelBuilder& b) {
 }
 
 }  // namespace
+
+PoseSample pose_from_dofs(const ScalarSample q[6]) {
+  PoseSample p;
+  p.offset = {q[0].value, q[1].value, q[2].value};
+  p.velocity = {q[0].rate, q[1].rate, q[2].rate};
+  p.acceleration = {q[0].accel, q[1].accel, q[2].accel};
+  const double yaw = q[5].value, pitch = q[4].value, roll = q[3].value;
+  p.rotation = euler_zyx_to_matrix(yaw, pitch, roll);
+  // w = yaw' ez + pitch' e2 + roll' e3 with e2 = Rz ey, e3 = Rz Ry ex.
+  const Vec3 e1 = Vec3::UnitZ();
+  const Mat3 Rz = euler_zyx_to_matrix(yaw, 0, 0), Rzy = euler_zyx_to_matrix(yaw, pitch, 0);
+  const Vec3 e2 = Rz * Vec3::UnitY(), e3 = Rzy * Vec3::UnitX();
+  const Vec3 w1 = q[5].rate * e1, w12 = w1 + q[4].rate * e2;
+  p.omega = w12 + q[3].rate * e3;
+  // d/dt of each term: axes e2, e3 turn with w1 and w12 respectively.
+  p.alpha = q[5].accel * e1 + q[4].accel * e2 + q[4].rate * w1.cross(e2) + q[3].accel * e3 +
+            q[3].rate * w12.cross(e3);
+  return p;
+}
 
 void register_harmonic_motion(Registry& reg) {
   TypeInfo t;

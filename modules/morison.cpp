@@ -1,0 +1,146 @@
+// `morison`: a circular cylinder on a body between two body-frame points,
+// split into segments. On the wet part of each segment (clipped at the
+// instantaneous surface above the segment's middle):
+//   drag     1/2 rho Cd_n D l |u_n| u_n  +  1/2 rho Cd_t pi D l |u_t| u_t
+//            on the relative velocity u = fluid (waves + current) - body,
+//   inertia  rho V ((1 + Ca_n) a_n + Ca_t a_t)  on the fluid acceleration,
+//   buoyancy rho g V upwards at the centroid of the wet part,
+// and the added mass rho V (Ca_n (I - t t^T) + Ca_t t t^T), which goes into
+// the mass matrix (AddedMass), not into the forces.
+#include <cmath>
+
+#include "engine/model_builder.hpp"
+#include "modules/modules.hpp"
+
+namespace offdyn {
+namespace {
+
+class Morison : public ForceElement {
+ public:
+  int body = 0;
+  Vec3 from = Vec3::Zero(), to = Vec3::Zero();  // body frame
+  double D = 1, area = 0, cdn = 1, cdt = 0, can = 1, cat = 0;
+  bool buoyancy = true;
+  int segments = 10;
+  Vec3 gravity = Vec3(0, 0, -9.81);
+  const Environment* env = nullptr;
+
+  // Wet part of segment s: length, centroid; false when dry.
+  bool wet_part(const Vec3& a, const Vec3& b, double t, double& len, Vec3& mid) const {
+    const Vec3 m = 0.5 * (a + b);
+    const double zs = env->water_level + env->elevation(m.x(), m.y(), t);
+    const double za = a.z() - zs, zb = b.z() - zs;
+    const double L = (b - a).norm();
+    if (za >= 0 && zb >= 0) return false;
+    if (za < 0 && zb < 0) {
+      len = L, mid = m;
+      return true;
+    }
+    const double f = za / (za - zb);  // where the axis crosses the surface, from a
+    const Vec3 x = a + f * (b - a);
+    const Vec3& under = za < 0 ? a : b;
+    len = (x - under).norm(), mid = 0.5 * (x + under);
+    return len > 0;
+  }
+
+  void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
+    const BodyKin& k = ctx.body(body);
+    const Vec3 A = k.r + k.R * from, B = k.r + k.R * to;
+    const Vec3 tax = (B - A).normalized();
+    const double rho = env->water_density;
+    Vec3 total = Vec3::Zero(), drag = Vec3::Zero();
+    double buoy = 0, wet_len = 0;
+    for (int s = 0; s < segments; ++s) {
+      const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
+      double len;
+      Vec3 x;
+      if (!wet_part(a, b, ctx.t, len, x)) continue;
+      const FluidSample f = env->water(x, ctx.t);
+      const double V = area * len;
+      const Vec3 u = f.velocity - ctx.velocity_at(body, x);
+      const double ut = u.dot(tax);
+      const Vec3 un = u - ut * tax;
+      const Vec3 Fd = 0.5 * rho * cdn * D * len * un.norm() * un + 0.5 * rho * cdt * M_PI * D * len * std::abs(ut) * ut * tax;
+      const double at = f.acceleration.dot(tax);
+      const Vec3 Fi = rho * V * ((1 + can) * (f.acceleration - at * tax) + cat * at * tax);
+      const Vec3 Fb = buoyancy ? Vec3(-rho * V * ctx.gravity_scale * gravity) : Vec3::Zero();
+      const Vec3 F = Fd + Fi + Fb;
+      loads.force_at(body, F, x, k.r);
+      total += F, drag += Fd, buoy += Fb.norm(), wet_len += len;
+    }
+    for (int i = 0; i < 3; ++i) out[i] = total[i], out[3 + i] = drag[i];
+    out[6] = buoy;
+    out[7] = wet_len;
+  }
+
+  bool has_added_mass() const override { return can > 0 || cat > 0; }
+  void added_mass(const EvalContext& ctx, AddedMass& m) const override {
+    const BodyKin& k = ctx.body(body);
+    const Vec3 A = k.r + k.R * from, B = k.r + k.R * to;
+    const Vec3 tax = (B - A).normalized();
+    const Mat3 P = tax * tax.transpose();
+    const double rho = env->water_density;
+    for (int s = 0; s < segments; ++s) {
+      const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
+      double len;
+      Vec3 x;
+      if (!wet_part(a, b, ctx.t, len, x)) continue;
+      const double V = area * len;
+      m.add_at(body, rho * V * (can * (Mat3::Identity() - P) + cat * P), x, k.r);
+    }
+  }
+
+  std::vector<ChannelSpec> channels() const override { return outputs(); }
+  static std::vector<ChannelSpec> outputs() {
+    return {{"force", 3, "N", "total fluid force (drag, inertia, buoyancy), world"},
+            {"drag", 3, "N", "drag force, world"},
+            {"buoyancy", 1, "N", "buoyancy of the wet part"},
+            {"wet_length", 1, "m", "length of the cylinder below the instantaneous surface"}};
+  }
+  std::vector<int> bodies() const override { return {body}; }
+};
+
+void build(const ParamReader& r, ModelBuilder& b) {
+  auto e = new_element<Morison>(r);
+  e->body = b.body(r.str("body"), r.ptr("body"));
+  e->from = r.vec3("from");
+  e->to = r.vec3("to");
+  if ((e->to - e->from).norm() <= 0) r.error("to", "the cylinder has zero length", "", "'to' different from 'from'");
+  e->D = r.number("diameter");
+  e->area = r.has("area") ? r.number("area") : M_PI * e->D * e->D / 4;
+  e->cdn = r.number("cd_normal");
+  e->cdt = r.number("cd_tangential");
+  e->can = r.number("ca_normal");
+  e->cat = r.number("ca_tangential");
+  e->buoyancy = r.flag("buoyancy");
+  e->segments = r.integer("segments");
+  e->gravity = b.model().gravity;
+  e->env = b.model().environment.get();
+  b.add_force(std::move(e));
+}
+
+}  // namespace
+
+void register_morison(Registry& reg) {
+  TypeInfo t;
+  t.name = "morison";
+  t.category = Category::Force;
+  t.summary = "Morison loads on a cylinder of a body: drag on the relative normal and tangential velocity, "
+              "fluid inertia, added mass in the mass matrix, buoyancy of the part under the instantaneous surface";
+  t.params = {param("body", PType::BodyName, "the body carrying the cylinder").req(),
+              param("from", PType::Vec3, "one end of the axis, body frame").u("m").req(),
+              param("to", PType::Vec3, "the other end of the axis, body frame").u("m").req(),
+              param("diameter", PType::Number, "hydrodynamic diameter D").u("m").gt(0).req(),
+              param("area", PType::Number, "cross-section for buoyancy and inertia; default pi D^2/4").u("m^2").gt(0),
+              param("cd_normal", PType::Number, "drag coefficient across the axis (area D l)").ge(0).def(1.0),
+              param("cd_tangential", PType::Number, "drag coefficient along the axis (area pi D l)").ge(0).def(0.0),
+              param("ca_normal", PType::Number, "added-mass coefficient across the axis").ge(0).def(1.0),
+              param("ca_tangential", PType::Number, "added-mass coefficient along the axis").ge(0).def(0.0),
+              param("buoyancy", PType::Bool, "buoyancy of the wet part").def(true),
+              param("segments", PType::Integer, "integration segments along the axis").ge(1).def(10)};
+  t.outputs = Morison::outputs();
+  t.build = build;
+  reg.add(std::move(t));
+}
+
+}  // namespace offdyn

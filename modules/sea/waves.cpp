@@ -1,0 +1,86 @@
+#include "modules/sea/waves.hpp"
+
+#include <cmath>
+
+#include "engine/motion.hpp"
+
+namespace offdyn {
+
+double wavenumber(double omega, double depth, double g) {
+  const double k0 = omega * omega / g;  // deep water
+  if (!std::isfinite(depth) || k0 * depth > 20) return k0;
+  // Newton on f(k) = k tanh(k d) - k0 from the shallow-water or deep guess.
+  double k = k0 < 1 / depth ? omega / std::sqrt(g * depth) : k0;
+  for (int i = 0; i < 50; ++i) {
+    const double th = std::tanh(k * depth);
+    const double f = k * th - k0, df = th + k * depth * (1 - th * th);
+    const double dk = f / df;
+    k -= dk;
+    if (std::abs(dk) < 1e-14 * k) break;
+  }
+  return k;
+}
+
+WaveField::WaveField(std::vector<WaveComponent> components, double depth, double g, Stretching s,
+                     double ramp)
+    : comps_(std::move(components)), depth_(depth), g_(g), ramp_(ramp), stretching_(s) {
+  for (auto& c : comps_) {
+    c.wavenumber = wavenumber(c.omega, depth, g);
+    prep_.push_back({c.amplitude, c.omega, c.wavenumber * std::cos(c.direction),
+                     c.wavenumber * std::sin(c.direction), c.wavenumber, c.phase,
+                     std::cos(c.direction), std::sin(c.direction)});
+  }
+}
+
+void WaveField::ramp(double t, double r[3]) const {
+  if (ramp_ <= 0) {
+    r[0] = 1, r[1] = r[2] = 0;
+    return;
+  }
+  const ScalarSample s = smooth_ramp(t, ramp_);
+  r[0] = s.value, r[1] = s.rate, r[2] = s.accel;
+}
+
+double WaveField::elevation(double x, double y, double t) const {
+  double eta = 0;
+  for (const Prepared& c : prep_) eta += c.a * std::cos(c.w * t - c.kx * x - c.ky * y + c.phase);
+  double r[3];
+  ramp(t, r);
+  return r[0] * eta;
+}
+
+void WaveField::kinematics(double x, double y, double zeta, double eta, double t, double rho,
+                           Vec3& u, Vec3& acc, double& p) const {
+  const bool finite = std::isfinite(depth_);
+  // Where the linear profiles are evaluated (see docs/scene-format.md, Waves).
+  double z = zeta;
+  if (stretching_ == Stretching::Vertical) z = std::min(zeta, 0.0);
+  else if (stretching_ == Stretching::Wheeler) z = finite ? (zeta - eta) * depth_ / (depth_ + eta) : zeta - eta;
+  u.setZero(), acc.setZero();
+  Vec3 u0 = Vec3::Zero();
+  p = 0;
+  for (const Prepared& c : prep_) {
+    double C, S, P;  // cosh k(z+d)/sinh kd, sinh k(z+d)/sinh kd, cosh k(z+d)/cosh kd
+    if (!finite || c.k * depth_ > 20) {
+      C = S = P = std::exp(c.k * z);
+    } else {
+      const double h = c.k * (z + depth_), kd = c.k * depth_;
+      C = std::cosh(h) / std::sinh(kd);
+      S = std::sinh(h) / std::sinh(kd);
+      P = std::cosh(h) / std::cosh(kd);
+    }
+    const double th = c.w * t - c.kx * x - c.ky * y + c.phase;
+    const double ct = std::cos(th), st = std::sin(th);
+    const double uh = c.a * c.w * C * ct, ah = -c.a * c.w * c.w * C * st;
+    u0 += Vec3(uh * c.cx, uh * c.cy, -c.a * c.w * S * st);
+    acc += Vec3(ah * c.cx, ah * c.cy, -c.a * c.w * c.w * S * ct);
+    p += rho * g_ * c.a * P * ct;
+  }
+  double r[3];
+  ramp(t, r);
+  u = r[0] * u0;
+  acc = r[0] * acc + r[1] * u0;  // d/dt of the faded velocity
+  p *= r[0];
+}
+
+}  // namespace offdyn

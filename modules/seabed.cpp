@@ -1,0 +1,113 @@
+// `seabed`: points of a body on the flat seabed of the environment (at the
+// water depth). Each point stands for `length` metres of line: normal force
+// (k delta + c delta') l while it penetrates (never pulling), and Coulomb
+// friction with separate coefficients along and across the line's axis,
+// on the friction ellipse and regularised (viscous) below the slip velocity:
+//   F_t = -N (mu_a^2 v_a e_a + mu_l^2 v_l e_l) / sqrt(mu_a^2 v_a^2 + mu_l^2 v_l^2 + (mu v_slip)^2).
+#include <cmath>
+
+#include "engine/model_builder.hpp"
+#include "modules/modules.hpp"
+
+namespace offdyn {
+namespace {
+
+class Seabed : public ForceElement {
+ public:
+  int body = 0;
+  std::vector<Vec3> points;  // body frame
+  Vec3 axis = Vec3::UnitX();  // body frame, the line direction
+  double length = 1, k = 0, c = 0, mu_a = 0, mu_l = 0, v_slip = 0.01, z_bed = 0;
+
+  void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
+    const BodyKin& kb = ctx.body(body);
+    Vec3 total = Vec3::Zero();
+    double normal = 0, max_pen = -INFINITY;
+    // Axial direction on the seabed plane (lateral is across it).
+    Vec3 ea = kb.R * axis;
+    ea.z() = 0;
+    ea = ea.norm() > 1e-12 ? Vec3(ea.normalized()) : Vec3::UnitX();
+    const Vec3 el = Vec3::UnitZ().cross(ea);
+    const double mu = std::max(mu_a, mu_l);
+    for (const Vec3& p : points) {
+      const Vec3 x = kb.r + kb.R * p;
+      const double pen = z_bed - x.z();
+      max_pen = std::max(max_pen, pen);
+      if (pen <= 0) continue;
+      const Vec3 v = ctx.velocity_at(body, x);
+      const double N = std::max(0.0, (k * pen - c * v.z()) * length);
+      if (N == 0) continue;
+      const double va = v.dot(ea), vl = v.dot(el);
+      const double w = std::sqrt(mu_a * mu_a * va * va + mu_l * mu_l * vl * vl + mu * mu * v_slip * v_slip);
+      const Vec3 Ft = w > 0 ? Vec3(-N * (mu_a * mu_a * va * ea + mu_l * mu_l * vl * el) / w) : Vec3::Zero();
+      const Vec3 F = N * Vec3::UnitZ() + Ft;
+      loads.force_at(body, F, x, kb.r);
+      total += F;
+      normal += N;
+    }
+    for (int i = 0; i < 3; ++i) out[i] = total[i];
+    out[3] = normal;
+    out[4] = max_pen;
+  }
+  int switch_count() const override { return int(points.size()); }
+  void switches(const EvalContext& ctx, double* g) const override {
+    const BodyKin& kb = ctx.body(body);
+    for (std::size_t i = 0; i < points.size(); ++i) g[i] = z_bed - (kb.r + kb.R * points[i]).z();
+  }
+  std::vector<ChannelSpec> channels() const override { return outputs(); }
+  static std::vector<ChannelSpec> outputs() {
+    return {{"force", 3, "N", "total seabed force on the body (normal and friction), world"},
+            {"normal_force", 1, "N", "sum of the normal forces"},
+            {"penetration", 1, "m", "largest penetration of a point (negative: above the seabed)"}};
+  }
+  std::vector<int> bodies() const override { return {body}; }
+  std::vector<StiffnessEstimate> stiffness() const override {
+    const double n = double(points.size());
+    return {{n * k * length, n * c * length, body, 0}};
+  }
+};
+
+void build(const ParamReader& r, ModelBuilder& b) {
+  auto e = new_element<Seabed>(r);
+  const Environment& env = b.environment();
+  e->body = b.body(r.str("body"), r.ptr("body"));
+  e->points = r.vec3_list("points");
+  e->axis = r.vec3("axis");
+  if (e->axis.norm() <= 0) r.error("axis", "the axis must not be zero", "[0, 0, 0]", "a direction");
+  else e->axis.normalize();
+  e->length = r.number("length");
+  if (!std::isfinite(env.water_depth))
+    r.error("", "the seabed needs a finite water depth", "", "environment.water.depth");
+  e->z_bed = env.seabed_z();
+  const SeabedSettings& s = env.seabed;
+  e->k = r.has("stiffness") ? r.number("stiffness") : s.stiffness;
+  e->c = r.has("damping") ? r.number("damping") : s.damping;
+  e->mu_a = r.has("friction_axial") ? r.number("friction_axial") : s.friction_axial;
+  e->mu_l = r.has("friction_lateral") ? r.number("friction_lateral") : s.friction_lateral;
+  e->v_slip = s.slip_velocity;
+  if (e->k <= 0) r.error("stiffness", "the seabed has no stiffness", "0", "environment.seabed.stiffness or stiffness > 0");
+  b.add_force(std::move(e));
+}
+
+}  // namespace
+
+void register_seabed(Registry& reg) {
+  TypeInfo t;
+  t.name = "seabed";
+  t.category = Category::Force;
+  t.summary = "points of a body on the environment's flat seabed: normal stiffness and damping per metre of "
+              "line, regularised Coulomb friction along and across the line";
+  t.params = {param("body", PType::BodyName, "the body").req(),
+              param("points", PType::Vec3List, "contact points, body frame").u("m").req(),
+              param("length", PType::Number, "line length each point stands for").u("m").gt(0).def(1.0),
+              param("axis", PType::Vec3, "direction of the line, body frame (axial friction)").def({1, 0, 0}),
+              param("stiffness", PType::Number, "default: environment.seabed.stiffness").u("N/m^2").ge(0),
+              param("damping", PType::Number, "default: environment.seabed.damping").u("N s/m^2").ge(0),
+              param("friction_axial", PType::Number, "default: environment.seabed.friction.axial").ge(0),
+              param("friction_lateral", PType::Number, "default: environment.seabed.friction.lateral").ge(0)};
+  t.outputs = Seabed::outputs();
+  t.build = build;
+  reg.add(std::move(t));
+}
+
+}  // namespace offdyn
