@@ -3,7 +3,8 @@
 // (k delta + c delta') l while it penetrates (never pulling), and Coulomb
 // friction with separate coefficients along and across the line's axis,
 // on the friction ellipse and regularised (viscous) below the slip velocity:
-//   F_t = -N (mu_a^2 v_a e_a + mu_l^2 v_l e_l) / sqrt(mu_a^2 v_a^2 + mu_l^2 v_l^2 + (mu v_slip)^2).
+//   F_t = -N (mu_a^2 v_a e_a + mu_l^2 v_l e_l) / sqrt(mu_a^2 v_a^2 + mu_l^2 v_l^2) * |v| / sqrt(|v|^2 + v_slip^2),
+// so sliding along the axis resists with mu_a N, across it with mu_l N.
 #include <cmath>
 
 #include "engine/model_builder.hpp"
@@ -28,7 +29,6 @@ class Seabed : public ForceElement {
     ea.z() = 0;
     ea = ea.norm() > 1e-12 ? Vec3(ea.normalized()) : Vec3::UnitX();
     const Vec3 el = Vec3::UnitZ().cross(ea);
-    const double mu = std::max(mu_a, mu_l);
     for (const Vec3& p : points) {
       const Vec3 x = kb.r + kb.R * p;
       const double pen = z_bed - x.z();
@@ -38,8 +38,11 @@ class Seabed : public ForceElement {
       const double N = std::max(0.0, (k * pen - c * v.z()) * length);
       if (N == 0) continue;
       const double va = v.dot(ea), vl = v.dot(el);
-      const double w = std::sqrt(mu_a * mu_a * va * va + mu_l * mu_l * vl * vl + mu * mu * v_slip * v_slip);
-      const Vec3 Ft = w > 0 ? Vec3(-N * (mu_a * mu_a * va * ea + mu_l * mu_l * vl * el) / w) : Vec3::Zero();
+      const double w = std::sqrt(mu_a * mu_a * va * va + mu_l * mu_l * vl * vl);
+      const double v_t = std::sqrt(va * va + vl * vl);
+      const Vec3 Ft = w > 0 ? Vec3(-N * (mu_a * mu_a * va * ea + mu_l * mu_l * vl * el) / w *
+                                   (v_t / std::sqrt(v_t * v_t + v_slip * v_slip)))
+                            : Vec3::Zero();
       const Vec3 F = N * Vec3::UnitZ() + Ft;
       loads.force_at(body, F, x, kb.r);
       total += F;
