@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli/setup.hpp"
+#include "modules/rao_check.hpp"
 #include "engine/compare.hpp"
 #include "engine/plugin.hpp"
 #include "engine/runner.hpp"
@@ -128,6 +129,11 @@ int run_cli(int argc, char** argv) {
   auto* list = app.add_subcommand("list", "list the registered element types and their parameters");
   list->add_flag("--markdown", markdown, "write the Markdown reference (docs/elements.md)");
   list->add_option("--plugin", list_plugins, "also load element types from a shared library");
+  auto* rao = app.add_subcommand("rao", "check an RAO table: write rao_check.csv and rao_check.svg");
+  std::string rao_table, rao_conventions, rao_out = "results/rao_check";
+  rao->add_option("TABLE", rao_table, "RAO table (.json or .csv)")->required();
+  rao->add_option("--conventions", rao_conventions, "conventions as JSON, overriding the table's");
+  rao->add_option("--out", rao_out, "output folder (default results/rao_check)");
   auto* schema = app.add_subcommand("schema", "print a JSON Schema of the scene format for editors");
   schema->add_option("--plugin", list_plugins, "also load element types from a shared library");
 
@@ -140,6 +146,19 @@ int run_cli(int argc, char** argv) {
 
   Registry reg;
   register_builtin_types(reg);
+
+  if (*rao) {
+    json conv;
+    if (!rao_conventions.empty()) {
+      try {
+        conv = json::parse(rao_conventions);
+      } catch (const json::parse_error& e) {
+        std::cerr << "--conventions: not valid JSON: " << e.what() << '\n';
+        return kInvalid;
+      }
+    }
+    return write_rao_check(rao_table, conv, rao_out, std::cerr) == 0 ? kOk : kInvalid;
+  }
 
   if (*list || *schema) {
     if (!load_plugins(list_plugins, reg)) return kInvalid;

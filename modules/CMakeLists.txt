@@ -2,5 +2,5 @@
 # loads with buoyancy and added mass, seabed, wind, and RAO vessel motion.
 add_library(offdyn_modules STATIC
   register.cpp sea/sea.cpp sea/waves.cpp sea/spectrum.cpp
-  probe.cpp morison.cpp seabed.cpp wind.cpp rao_table.cpp rao_motion.cpp)
+  probe.cpp morison.cpp seabed.cpp wind.cpp rao_table.cpp rao_motion.cpp rao_check.cpp)
 target_link_libraries(offdyn_modules PUBLIC offdyn_elements)

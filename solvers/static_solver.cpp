@@ -18,6 +18,10 @@ namespace {
 
 namespace rl = rigid_layout;
 
+// Damping of a failed Newton step: mu M with mu = (2 pi / 1 s)^2, a pseudo
+// spring that moves a free body by its load over about a second.
+constexpr double kMu0 = 4 * M_PI * M_PI;
+
 class Newton : public StaticSolver {
  public:
   double tolerance = 1e-6, time = 0;
@@ -117,6 +121,16 @@ class Newton : public StaticSolver {
       if (b.kind == BodyKind::Rigid)
         for (int j = 3; j < 6; ++j) rotation_[sys.velocity_offset(int(i)) + j] = true;
     }
+    mass_diag_.assign(nu, 0.0);
+    for (std::size_t i = 0; i < m.bodies.size(); ++i) {
+      const BodyDef& b = m.bodies[i];
+      if (!b.dynamic()) continue;
+      const int o = sys.velocity_offset(int(i));
+      for (int j = 0; j < 3; ++j) mass_diag_[o + j] = b.mass;
+      if (b.kind == BodyKind::Rigid)
+        for (int j = 0; j < 3; ++j) mass_diag_[o + 3 + j] = b.inertia(j, j);
+    }
+    double mu = 0;
     residual(sys, y, t, lambda, r);
     // Force scale of the tolerance: the total weight or the largest load at the start.
     const double F = std::max(scale_of(m), r.head(nu).cwiseAbs().maxCoeff());
@@ -147,23 +161,34 @@ class Newton : public StaticSolver {
         }
       }
       // Least-norm solution: free mechanisms (a spinning rod) make J singular.
-      dx = -J.completeOrthogonalDecomposition().solve(r);
+      // With mu > 0 (after a failed step) the force rows get -mu M: a damped,
+      // Levenberg-Marquardt-like step that moves a body with no stiffness in
+      // some direction (a slack rope at the start) along its load instead of
+      // stalling there.
+      Eigen::MatrixXd Jm = J;
+      if (mu > 0)
+        for (int i = 0; i < nu; ++i) Jm(i, i) -= mu * mass_diag_[i];
+      dx = -Jm.completeOrthogonalDecomposition().solve(r);
       if (!dx.allFinite()) return false;
       // Backtracking line search on the scaled residual.
       const double m0 = merit(r, nu, F);
       double a = 1;
+      bool accepted = false;
       for (int ls = 0; ls < 12; ++ls, a *= 0.5) {
         y_try = y;
         sys.displace(y_try.data(), dx.data(), a);
         Eigen::VectorXd l_try = lambda + a * dx.tail(nc);
         residual(sys, y_try, t, l_try, r_try);
-        if (merit(r_try, nu, F) < (1 - 1e-4 * a) * m0 || ls == 11) {
+        if (merit(r_try, nu, F) < (1 - 1e-4 * a) * m0) {
           y = y_try;
           lambda = l_try;
           r = r_try;
+          accepted = true;
           break;
         }
       }
+      if (!accepted) mu = mu > 0 ? 10 * mu : kMu0;  // damp the next step more
+      else if (a == 1 && mu > 0) mu = mu < 1e-6 * kMu0 ? 0.0 : 0.1 * mu;
     }
     res.force_residual = r.head(nu).cwiseAbs().maxCoeff();
     res.constraint_residual = nc ? r.tail(nc).cwiseAbs().maxCoeff() : 0.0;
@@ -212,7 +237,8 @@ class Newton : public StaticSolver {
   }
 
   std::vector<double> gt_;
-  std::vector<bool> rotation_;  // velocity coordinates that are rotations
+  std::vector<bool> rotation_;     // velocity coordinates that are rotations
+  std::vector<double> mass_diag_;  // mass or principal inertia per velocity coordinate
   double position_scale_ = 1;
 };
 

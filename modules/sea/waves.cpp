@@ -26,9 +26,12 @@ WaveField::WaveField(std::vector<WaveComponent> components, double depth, double
     : comps_(std::move(components)), depth_(depth), g_(g), ramp_(ramp), stretching_(s) {
   for (auto& c : comps_) {
     c.wavenumber = wavenumber(c.omega, depth, g);
+    const double kd = c.wavenumber * depth;
+    const bool deep = !std::isfinite(depth) || kd > 20;
     prep_.push_back({c.amplitude, c.omega, c.wavenumber * std::cos(c.direction),
                      c.wavenumber * std::sin(c.direction), c.wavenumber, c.phase,
-                     std::cos(c.direction), std::sin(c.direction)});
+                     std::cos(c.direction), std::sin(c.direction), deep,
+                     deep ? 0.0 : 1 / std::sinh(kd), deep ? 0.0 : 1 / std::cosh(kd)});
   }
 }
 
@@ -51,7 +54,7 @@ double WaveField::elevation(double x, double y, double t) const {
 
 void WaveField::kinematics(double x, double y, double zeta, double eta, double t, double rho,
                            Vec3& u, Vec3& acc, double& p) const {
-  const bool finite = std::isfinite(depth_);
+  const bool finite = std::isfinite(depth_);  // Wheeler needs d; the profiles use c.deep
   // Where the linear profiles are evaluated (see docs/scene-format.md, Waves).
   double z = zeta;
   if (stretching_ == Stretching::Vertical) z = std::min(zeta, 0.0);
@@ -61,13 +64,13 @@ void WaveField::kinematics(double x, double y, double zeta, double eta, double t
   p = 0;
   for (const Prepared& c : prep_) {
     double C, S, P;  // cosh k(z+d)/sinh kd, sinh k(z+d)/sinh kd, cosh k(z+d)/cosh kd
-    if (!finite || c.k * depth_ > 20) {
+    if (c.deep) {
       C = S = P = std::exp(c.k * z);
-    } else {
-      const double h = c.k * (z + depth_), kd = c.k * depth_;
-      C = std::cosh(h) / std::sinh(kd);
-      S = std::sinh(h) / std::sinh(kd);
-      P = std::cosh(h) / std::cosh(kd);
+    } else {  // one exponential for both hyperbolic functions
+      const double e = std::exp(c.k * (z + depth_)), ch = 0.5 * (e + 1 / e), sh = 0.5 * (e - 1 / e);
+      C = ch * c.inv_sinh;
+      S = sh * c.inv_sinh;
+      P = ch * c.inv_cosh;
     }
     const double th = c.w * t - c.kx * x - c.ky * y + c.phase;
     const double ct = std::cos(th), st = std::sin(th);

@@ -34,6 +34,8 @@ class WaveField {
  private:
   struct Prepared {  // per component, precomputed
     double a, w, kx, ky, k, phase, cx, cy;
+    bool deep;                  // k d > 20: exp(k zeta) profiles
+    double inv_sinh, inv_cosh;  // 1 / sinh(k d), 1 / cosh(k d)
   };
   std::vector<WaveComponent> comps_;
   std::vector<Prepared> prep_;
