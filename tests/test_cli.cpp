@@ -100,6 +100,20 @@ TEST(Cli, ValidateChecksEveryCase) {
   EXPECT_EQ(run_offdyn("validate " + src("models/examples/snap_load.json")).code, 0);
 }
 
+TEST(Cli, RaoCheckWritesCsvAndSvg) {
+  const std::string out = testing::TempDir() + "/cli_rao";
+  const Result r = run_offdyn("rao " + src("models/examples/vessel_rao.json") + " --out " + out);
+  EXPECT_EQ(r.code, 0) << r.output;
+  const std::string csv = read(out + "/rao_check.csv");
+  EXPECT_EQ(csv.rfind("period,omega,heading_deg,surge_amplitude", 0), 0u) << csv.substr(0, 200);
+  EXPECT_NE(read(out + "/rao_check.svg").find("<polyline"), std::string::npos);
+  // A table without conventions is refused, naming what is missing.
+  const Result bad = run_offdyn("rao " + src("tests/data/rao_noconv.csv") + " --out " + out);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("do not say 'phase'"), std::string::npos) << bad.output;
+  EXPECT_EQ(run_offdyn("validate " + src("models/examples/splash_zone.json")).code, 0);
+}
+
 TEST(Cli, DivergingRunExitsThreeAndKeepsPartialResults) {
   const std::string scene = write("diverge.json", R"({ "gravity": [0, 0, 0],
     "bodies": [ { "name": "fast", "type": "point_mass", "mass": 1, "position": [1, 0, 0] } ],

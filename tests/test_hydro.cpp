@@ -92,6 +92,7 @@ TEST(V8_Drag, SinkingCylinderReachesTerminalVelocityWithAddedMass) {
     ASSERT_TRUE(r.result.ok);
     // After 60 s (~30 time constants v_t/g') the approach is complete to 1e-9;
     // the integrators are accurate to 1e-6 relative here.
+    std::printf("V8 terminal velocity %s: %.8f m/s vs %.8f\n", solver, -r.rec.y.back()[5], vt);
     EXPECT_NEAR(r.rec.y.back()[5] / -vt, 1.0, 1e-5) << solver;
   }
 }
@@ -143,6 +144,7 @@ TEST(V11_FloatingBox, HeavePeriodWithAndWithoutAddedMass) {
       const double T = (up.back() - up.front()) / (up.size() - 1);
       const double ma = ca * kRho * 4 * 1.5;
       const double T_ref = 2 * M_PI * std::sqrt((6150 + ma) / (kRho * kG * 4));
+      std::printf("V11 heave period ca %.1f %s: %.5f s vs %.5f s\n", ca, solver, T, T_ref);
       EXPECT_NEAR(T / T_ref, 1.0, 1e-3) << "ca " << ca << " " << solver;
     }
 }

@@ -153,20 +153,29 @@ TEST(V10_IrregularSea, JonswapHsAndPeakPeriod) {
   // Three hours: the sample variance of a random-phase sum scatters by a few
   // per mille; VERIFICATION.md asks for Hs within 2 %.
   const RecordStats s = record_stats(*m->environment, 3 * 3600, 0.5);
+  std::printf("V10 JONSWAP Hs 3 Tp 8: record 4 sqrt(m0) = %.4f m, peak period %.3f s\n", s.hs, s.tp);
   EXPECT_NEAR(s.hs / 3.0, 1.0, 0.02) << s.hs;
   // Peak found to the band width 0.04 rad/s of the estimate: ~5 % of w_p = 0.785.
   EXPECT_NEAR(s.tp / 8.0, 1.0, 0.05) << s.tp;
 }
 
 TEST(V10_IrregularSea, PiersonMoskowitzFromTz) {
-  // PM: Tp = 1.408 Tz (DNV-RP-C205 3.5.5.4); the record's up-crossing period
-  // is Tz within the scatter of a 3 h record (~2 %).
+  // Given Tz, offdyn picks Tp so that 2 pi sqrt(m0/m2) of the synthesised
+  // band is Tz. The record's mean zero up-crossing period estimates it: with
+  // 0.2 s sampling and 3 h the estimate scatters and is biased (missed
+  // high-frequency crossings) by ~1-2 %; 3 % is asserted. (The flat,
+  // skewed PM peak cannot be located from a 3 h record to better than
+  // ~10 %, so the peak period is checked on JONSWAP above.)
   auto m = sea_scene(R"({ "type": "pierson_moskowitz", "hs": 2, "tz": 6, "components": 300, "seed": 3 })");
-  // The PM peak is flat: average the periodogram over +-0.1 rad/s.
-  const RecordStats s = record_stats(*m->environment, 3 * 3600, 0.5, 25);
+  const RecordStats s = record_stats(*m->environment, 3 * 3600, 0.2, 25);
+  std::printf("V10 PM Hs 2 Tz 6: record 4 sqrt(m0) = %.4f m, Tz %.3f s\n", s.hs, s.tz);
   EXPECT_NEAR(s.hs / 2.0, 1.0, 0.02) << s.hs;
-  EXPECT_NEAR(s.tz / 6.0, 1.0, 0.04) << s.tz;
-  EXPECT_NEAR(s.tp / (1.408 * 6.0), 1.0, 0.06) << s.tp;
+  EXPECT_NEAR(s.tz / 6.0, 1.0, 0.03) << s.tz;
+  // The components' own moments give Tz exactly (the band is what is synthesised).
+  double m0 = 0, m2 = 0;
+  for (const auto& w : m->environment->wave_components())
+    m0 += 0.5 * w.amplitude * w.amplitude, m2 += 0.5 * w.amplitude * w.amplitude * w.omega * w.omega;
+  EXPECT_NEAR(2 * M_PI * std::sqrt(m0 / m2) / 6.0, 1.0, 0.01);  // discretisation of the band: < 1 %
 }
 
 TEST(V10_IrregularSea, SeedsRecordsAndSpreading) {

@@ -119,6 +119,25 @@ TEST(Static, PinnedBodyOnASpringBalancesMoments) {
   EXPECT_NEAR(x.cross(F + W).norm(), 0, 1e-8);     // moments about the pin balance
 }
 
+TEST(Static, NewtonStartsFromASlackRope) {
+  // A rigid body hung on a rope that starts exactly at its unstretched length:
+  // the Jacobian has no stiffness there (a one-sided kink, zero pendulum
+  // stiffness), so a plain Newton step is zero. The damped step must get it
+  // going, without falling back to dynamic relaxation; extension = m g L / EA.
+  auto m = test::compile_ok(R"({
+    "bodies": [ { "name": "b", "type": "rigid", "mass": 6000, "shape": { "box": [2, 2, 2] }, "position": [0, 0, -11] } ],
+    "forces": [ { "name": "r", "type": "rope", "path": [[0, 0, 0], { "body": "b", "point": [0, 0, 1] }], "EA": 1e8 } ],
+    "analysis": [ { "type": "static" } ] })");
+  System sys(*m);
+  auto y = sys.initial_state();
+  const StaticResult r = solve_static(*m, sys, y);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_FALSE(r.relaxed);
+  EXPECT_LE(r.iterations, 10);
+  // Newton's tolerance is 1e-6 of the weight on a spring EA/L = 1e7 N/m.
+  EXPECT_NEAR(test::channel_value(sys, "r.extension", 0, y)[0], 6000 * 9.81 * 10 / 1e8, 1e-9);
+}
+
 TEST(Static, StagedDisplacementMovesThePoint) {
   auto m = test::compile_ok(R"({
     "motions": { "move": { "type": "expr", "value": "2*t" }, "still": { "type": "expr", "value": "0" } },
@@ -166,7 +185,9 @@ TEST(V5_Cantilever, FirstFrequencyConverges) {
     const double f = first_frequency(N);
     const double err = std::abs(f - ref) / ref;
     std::printf("[V5] N = %2d: first frequency %.6f Hz, reference %.6f Hz, relative error %.3e\n", N, f, ref, err);
-    if (prev > 0) EXPECT_GT(prev / err, 3.0) << "error must fall about 4x per doubling (1/N^2)";
+    if (prev > 0) {
+      EXPECT_GT(prev / err, 3.0) << "error must fall about 4x per doubling (1/N^2)";
+    }
     prev = err;
   }
   EXPECT_LT(prev, 2e-3);

@@ -189,8 +189,11 @@ void build_waves(const ParamReader& w, Sea& sea, double g) {
       }
       auto shape = [gamma](double om, double h, double wp) { return jonswap_shape(om, h, wp, gamma); };
       if (!w.has("tp")) {  // Tz = 2 pi sqrt(m0/m2) scales with Tp for a given shape
+        // over the band that is synthesised (the default band scales with wp),
+        // so the sea's Tz is the one asked for: the omitted tail carries m2.
         const Spectrum unit = [&](double om) { return shape(om, 1.0, 2 * M_PI); };
-        const double tz1 = 2 * M_PI * std::sqrt(spectral_moment(unit, 0, 0.05, 60) / spectral_moment(unit, 2, 0.05, 60));
+        const auto [u0, u1] = energy_range(unit, 0.05 * 2 * M_PI, 12 * 2 * M_PI, 1e-3);
+        const double tz1 = 2 * M_PI * std::sqrt(spectral_moment(unit, 0, u0, u1) / spectral_moment(unit, 2, u0, u1));
         tp = w.number("tz") / tz1;
       }
       const double wp = 2 * M_PI / tp;
