@@ -24,9 +24,10 @@ const Registry& registry() {
 }
 
 // N bodies on a line along x, 1 m apart; `element(i)` joins body i-1 (or ground) to body i.
-std::string chain(int n, const std::string& body_type, const std::string& element) {
+std::string chain(int n, const std::string& body_type, const std::string& element,
+                  const std::string& environment = "{}") {
   std::ostringstream s;
-  s << R"({ "motions": { "pay": { "type": "expr", "value": "0.01*t" },
+  s << R"({ "environment": )" << environment << R"(, "motions": { "pay": { "type": "expr", "value": "0.01*t" },
                          "deck": { "type": "harmonic", "heave": [ { "amplitude": 1, "period": 8 } ] } },
             "bodies": [ { "name": "deck", "type": "kinematic", "motion": "deck" })";
   for (int i = 0; i < n; ++i) {
@@ -79,6 +80,29 @@ const std::map<std::string, std::string>& elements() {
   return e;
 }
 
+// The sea's elements, each with the environment it is measured in: still
+// water, one Airy wave, and a JONSWAP sea of 100 components. Morison
+// cylinders hang 12 to 20 m below their bodies (fully wet, 10 segments).
+const std::map<std::string, std::pair<std::string, std::string>>& sea_elements() {
+  static const std::string calm = R"({ "water": { "depth": 100 }, "current": { "speed": 1 } })";
+  static const std::string airy = R"({ "water": { "depth": 100 }, "waves": { "type": "airy", "height": 2, "period": 8 } })";
+  static const std::string jonswap =
+      R"({ "water": { "depth": 100 }, "waves": { "type": "jonswap", "hs": 2, "tp": 8, "components": 100 } })";
+  static const std::string morison =
+      R"({ "name": "e@I", "type": "morison", "body": "@C", "from": [0, 0, -20], "to": [0, 0, -12], "diameter": 0.5 })";
+  static const std::string morison_no_ca =
+      R"({ "name": "e@I", "type": "morison", "body": "@C", "from": [0, 0, -20], "to": [0, 0, -12], "diameter": 0.5, "ca_normal": 0 })";
+  static const std::map<std::string, std::pair<std::string, std::string>> e = {
+      {"morison_current", {calm, morison}},
+      {"morison_airy", {airy, morison}},
+      {"morison_current_no_added_mass", {calm, morison_no_ca}},
+      {"morison_jonswap100", {jonswap, morison}},
+      {"seabed_4pt", {R"({ "water": { "depth": 0.99, "level": 1.0 }, "seabed": { "stiffness": 1e5, "friction": { "axial": 0.2, "lateral": 0.4 } } })",
+                      R"({ "name": "e@I", "type": "seabed", "body": "@C", "points": [[0.5, 0, -0.02], [-0.5, 0, -0.02], [0, 0.5, -0.02], [0, -0.5, -0.02]] })"}},
+      {"wind", {R"({ "wind": { "speed": 20, "exponent": 0.12 } })", R"({ "name": "e@I", "type": "wind", "body": "@C", "area": 4 })"}}};
+  return e;
+}
+
 void BM_RigidBodies(benchmark::State& state) {
   const int n = int(state.range(0));
   run_rhs(state, chain(n, "rigid", ""), n);
@@ -95,9 +119,17 @@ void BM_Element(benchmark::State& state, std::string type) {
   run_rhs(state, chain(n, "rigid", elements().at(type)), n);
 }
 
+void BM_SeaElement(benchmark::State& state, std::string type) {
+  const int n = int(state.range(0));
+  const auto& [env, element] = sea_elements().at(type);
+  run_rhs(state, chain(n, "rigid", element, env), n);
+}
+
 const int registered = [] {
   for (const auto& [name, text] : elements())
     benchmark::RegisterBenchmark(("BM_RigidChainWith/" + name).c_str(), BM_Element, name)->Arg(100);
+  for (const auto& [name, text] : sea_elements())
+    benchmark::RegisterBenchmark(("BM_RigidChainWith/" + name).c_str(), BM_SeaElement, name)->Arg(100);
   return 0;
 }();
 

@@ -47,9 +47,13 @@ class Environment {
   double seabed_z() const { return water_level - water_depth; }
   // Surface elevation above the still water level at (x, y).
   virtual double elevation(double x, double y, double t) const { return 0; }
-  virtual FluidSample water(const Vec3& x, double t) const {
+  virtual FluidSample water(const Vec3& x, double t) const { return water_at(x, t, elevation(x.x(), x.y(), t)); }
+  // The same with the surface elevation at (x, y) already known (saves its
+  // evaluation when an element has just computed it nearby).
+  virtual FluidSample water_at(const Vec3& x, double t, double eta) const {
     FluidSample s;
-    s.wet = x.z() < water_level;
+    s.elevation = eta;
+    s.wet = x.z() < water_level + eta;
     return s;
   }
   virtual Vec3 wind(const Vec3& x, double t) const { return Vec3::Zero(); }

@@ -74,6 +74,11 @@ class AddedMass {
     M.bottomRightCorner<3, 3>() -= D * A * D;
     used_[b] = 1;
   }
+  // A whole block (world axes, about the body origin).
+  void add(int b, const Mat6& M) {
+    blocks_[b] += M;
+    used_[b] = 1;
+  }
 
  private:
   Mat6* blocks_;

@@ -163,8 +163,12 @@ void System::compute_added_mass(double t) {
     } else {
       M.topLeftCorner<3, 3>() = body.mass * Mat3::Identity() + Au.topLeftCorner<3, 3>();
     }
-    minv_[b] = M.inverse();
-    if (body.kind != BodyKind::Rigid) minv_[b].bottomRightCorner<3, 3>().setZero();
+    if (body.kind == BodyKind::Rigid) {
+      minv_[b] = M.inverse();
+    } else {
+      minv_[b].setZero();
+      minv_[b].topLeftCorner<3, 3>() = M.topLeftCorner<3, 3>().inverse();
+    }
   }
 }
 

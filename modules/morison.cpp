@@ -25,10 +25,12 @@ class Morison : public ForceElement {
   Vec3 gravity = Vec3(0, 0, -9.81);
   const Environment* env = nullptr;
 
-  // Wet part of segment s: length, centroid; false when dry.
-  bool wet_part(const Vec3& a, const Vec3& b, double t, double& len, Vec3& mid) const {
+  // Wet part of segment s: length, centroid; false when dry. eta: the
+  // surface elevation above the segment's middle, by which it is clipped.
+  bool wet_part(const Vec3& a, const Vec3& b, double t, double& len, Vec3& mid, double& eta) const {
     const Vec3 m = 0.5 * (a + b);
-    const double zs = env->water_level + env->elevation(m.x(), m.y(), t);
+    eta = env->elevation(m.x(), m.y(), t);
+    const double zs = env->water_level + eta;
     const double za = a.z() - zs, zb = b.z() - zs;
     const double L = (b - a).norm();
     if (za >= 0 && zb >= 0) return false;
@@ -52,10 +54,10 @@ class Morison : public ForceElement {
     double buoy = 0, wet_len = 0;
     for (int s = 0; s < segments; ++s) {
       const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
-      double len;
+      double len, eta;
       Vec3 x;
-      if (!wet_part(a, b, ctx.t, len, x)) continue;
-      const FluidSample f = env->water(x, ctx.t);
+      if (!wet_part(a, b, ctx.t, len, x, eta)) continue;
+      const FluidSample f = env->water_at(x, ctx.t, eta);  // the clip's surface, not re-evaluated
       const double V = area * len;
       const Vec3 u = f.velocity - ctx.velocity_at(body, x);
       const double ut = u.dot(tax);
@@ -74,20 +76,34 @@ class Morison : public ForceElement {
   }
 
   bool has_added_mass() const override { return can > 0 || cat > 0; }
+  // Sum over the wet segments of the blocks of AddedMass::add_at with
+  // A_s = rho area l_s Q, Q = Ca_n (I - t t^T) + Ca_t t t^T, at points
+  // d_s = d0 + s_i t from the origin: with D = skew(d), the moment rows need
+  // sum l D Q D = L0 D0 Q D0 + L1 (D0 Q T + T Q D0) + L2 T Q T (T = skew(t)).
   void added_mass(const EvalContext& ctx, AddedMass& m) const override {
     const BodyKin& k = ctx.body(body);
     const Vec3 A = k.r + k.R * from, B = k.r + k.R * to;
     const Vec3 tax = (B - A).normalized();
-    const Mat3 P = tax * tax.transpose();
-    const double rho = env->water_density;
+    double L0 = 0, L1 = 0, L2 = 0;  // sums of l, l s, l s^2 (s along the axis from A)
     for (int s = 0; s < segments; ++s) {
       const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
-      double len;
+      double len, eta;
       Vec3 x;
-      if (!wet_part(a, b, ctx.t, len, x)) continue;
-      const double V = area * len;
-      m.add_at(body, rho * V * (can * (Mat3::Identity() - P) + cat * P), x, k.r);
+      if (!wet_part(a, b, ctx.t, len, x, eta)) continue;
+      const double si = (x - A).dot(tax);
+      L0 += len, L1 += len * si, L2 += len * si * si;
     }
+    if (L0 <= 0) return;
+    const double c = env->water_density * area;
+    const Mat3 P = tax * tax.transpose(), Q = c * (can * (Mat3::Identity() - P) + cat * P);
+    const Mat3 D0 = skew(A - k.r), T = skew(tax);
+    const Mat3 DQ = L0 * D0 + L1 * T;  // sum l_s D_s
+    Mat6 M;
+    M.topLeftCorner<3, 3>() = L0 * Q;
+    M.topRightCorner<3, 3>() = -Q * DQ;
+    M.bottomLeftCorner<3, 3>() = DQ * Q;
+    M.bottomRightCorner<3, 3>() = -(L0 * D0 * Q * D0 + L1 * (D0 * Q * T + T * Q * D0) + L2 * T * Q * T);
+    m.add(body, M);
   }
 
   std::vector<ChannelSpec> channels() const override { return outputs(); }

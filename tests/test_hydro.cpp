@@ -203,6 +203,38 @@ TEST(Morison, InertiaInAnAiryWave) {
   EXPECT_NEAR(F[0] / exact, 1.0, 1e-5);
 }
 
+TEST(Morison, RotationalAddedMassOfAnOffsetCylinder) {
+  // A rigid body (m = 500 kg, Izz = 100 kg m^2) carrying a submerged cylinder
+  // along its x axis from s = 0 to L = 4 m (D = 0.5, Ca = 1, N = 8 segments),
+  // with a torque tau about z and no other load (neutral: weight = buoyancy
+  // is not needed: gravity off). Sway and yaw couple through the added mass:
+  //   [m + ma, ma c; ma c, Izz + ma2] [a_y; alpha_z] = [0; tau]
+  // with ma = rho A Ca L, ma c = rho A Ca sum(l s), ma2 = rho A Ca sum(l s^2),
+  // the sums over segment centres (midpoint rule, as the element integrates).
+  const double D = 0.5, L = 4, N = 8, tau = 1000, m = 500, I = 100;
+  const double h = L / N, A = M_PI * D * D / 4, c = kRho * A;
+  double S0 = 0, S1 = 0, S2 = 0;
+  for (int i = 0; i < N; ++i) {
+    const double si = (i + 0.5) * h;
+    S0 += h, S1 += h * si, S2 += h * si * si;
+  }
+  Eigen::Matrix2d M;
+  M << m + c * S0, c * S1, c * S1, I + c * S2;
+  const Eigen::Vector2d acc = M.inverse() * Eigen::Vector2d(0, tau);
+  auto model = test::compile_ok(R"({ "gravity": [0, 0, 0], "environment": { "water": { "density": 1025 } },
+    "bodies": [ { "name": "b", "type": "rigid", "mass": 500, "inertia": [100, 100, 100], "position": [0, 0, -10] } ],
+    "forces": [ { "name": "cyl", "type": "morison", "body": "b", "from": [0, 0, 0], "to": [4, 0, 0], "diameter": 0.5,
+                  "cd_normal": 0, "ca_normal": 1, "segments": 8 },
+                { "name": "t", "type": "external", "body": "b", "moment": [0, 0, 1000] } ] })");
+  System sys(*model);
+  auto y = sys.initial_state();
+  std::vector<double> yd(y.size());
+  sys.rhs(0, y.data(), yd.data());
+  EXPECT_NEAR(yd[8], acc[0], 1e-12 * std::abs(acc[0]));   // v_y'
+  EXPECT_NEAR(yd[12], acc[1], 1e-12 * std::abs(acc[1]));  // omega_z' (body axes = world here)
+  EXPECT_NEAR(yd[7], 0, 1e-15);                           // no surge: the axial Ca is 0
+}
+
 // ---- Seabed ----------------------------------------------------------------------
 
 namespace {

@@ -25,11 +25,11 @@ double CurrentProfile::speed(double zeta, double depth) const {
   return u0 + (u1 - u0) * (zeta - z0) / (z1 - z0);
 }
 
-double Sea::elevation(double x, double y, double t) const { return waves.elevation(x, y, t); }
+double Sea::elevation(double x, double y, double t) const { return waves.empty() ? 0.0 : waves.elevation(x, y, t); }
 
-FluidSample Sea::water(const Vec3& x, double t) const {
+FluidSample Sea::water_at(const Vec3& x, double t, double eta) const {
   FluidSample s;
-  s.elevation = waves.empty() ? 0.0 : waves.elevation(x.x(), x.y(), t);
+  s.elevation = eta;
   const double zeta = x.z() - water_level;
   s.wet = zeta < s.elevation && zeta > -water_depth;
   if (!s.wet) return s;
