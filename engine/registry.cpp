@@ -222,6 +222,7 @@ json registry_schema(const Registry& reg) {
     }
     defs[category_name(c)] = any.empty() ? json{{"not", json::object()}} : json{{"anyOf", any}};
   }
+  if (const EnvironmentInfo* env = reg.environment()) defs["environment"] = object_schema(env->params);
   return defs;
 }
 

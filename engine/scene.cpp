@@ -416,6 +416,7 @@ json scene_schema(const Registry& reg) {
   props["joints"] = {{"type", "array"}, {"items", {{"$ref", "#/$defs/joint"}}}};
   props["assemblies"] = {{"type", "array"}, {"items", {{"$ref", "#/$defs/assembly"}}}};
   props["motions"] = {{"type", "object"}, {"additionalProperties", {{"$ref", "#/$defs/motion"}}}};
+  if (defs.contains("environment")) props["environment"] = {{"$ref", "#/$defs/environment"}};
   props["gravity"]["type"] = "array";
   props["cases"]["type"] = "object";
   props["parameters"]["type"] = "object";
