@@ -15,15 +15,8 @@
 namespace offdyn {
 namespace {
 
-class Morison : public ForceElement {
+class Morison : public ForceElement, public MorisonSpec {
  public:
-  int body = 0;
-  Vec3 from = Vec3::Zero(), to = Vec3::Zero();  // body frame
-  double D = 1, area = 0, cdn = 1, cdt = 0, can = 1, cat = 0;
-  bool buoyancy = true;
-  int segments = 10;
-  Vec3 gravity = Vec3(0, 0, -9.81);
-  const Environment* env = nullptr;
 
   // Wet part of segment s: length, centroid; false when dry. eta: the
   // surface elevation above the segment's middle, by which it is clipped.
@@ -136,6 +129,14 @@ void build(const ParamReader& r, ModelBuilder& b) {
 }
 
 }  // namespace
+
+std::unique_ptr<ForceElement> make_morison(const MorisonSpec& spec, std::string name) {
+  auto e = std::make_unique<Morison>();
+  static_cast<MorisonSpec&>(*e) = spec;
+  e->name = std::move(name);
+  e->type = "morison";
+  return e;
+}
 
 void register_morison(Registry& reg) {
   TypeInfo t;

@@ -12,6 +12,7 @@ void register_modules(Registry& reg) {
   register_seabed(reg);
   register_wind(reg);
   register_rao_motion(reg);
+  register_line(reg);
 }
 
 }  // namespace offdyn

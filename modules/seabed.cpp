@@ -13,12 +13,8 @@
 namespace offdyn {
 namespace {
 
-class Seabed : public ForceElement {
+class Seabed : public ForceElement, public SeabedSpec {
  public:
-  int body = 0;
-  std::vector<Vec3> points;  // body frame
-  Vec3 axis = Vec3::UnitX();  // body frame, the line direction
-  double length = 1, k = 0, c = 0, mu_a = 0, mu_l = 0, v_slip = 0.01, z_bed = 0;
 
   void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
     const BodyKin& kb = ctx.body(body);
@@ -31,7 +27,7 @@ class Seabed : public ForceElement {
     const Vec3 el = Vec3::UnitZ().cross(ea);
     for (const Vec3& p : points) {
       const Vec3 x = kb.r + kb.R * p;
-      const double pen = z_bed - x.z();
+      const double pen = z_bed - (x.z() - offset);
       max_pen = std::max(max_pen, pen);
       if (pen <= 0) continue;
       const Vec3 v = ctx.velocity_at(body, x);
@@ -55,7 +51,7 @@ class Seabed : public ForceElement {
   int switch_count() const override { return int(points.size()); }
   void switches(const EvalContext& ctx, double* g) const override {
     const BodyKin& kb = ctx.body(body);
-    for (std::size_t i = 0; i < points.size(); ++i) g[i] = z_bed - (kb.r + kb.R * points[i]).z();
+    for (std::size_t i = 0; i < points.size(); ++i) g[i] = z_bed - ((kb.r + kb.R * points[i]).z() - offset);
   }
   std::vector<ChannelSpec> channels() const override { return outputs(); }
   static std::vector<ChannelSpec> outputs() {
@@ -79,6 +75,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
   if (e->axis.norm() <= 0) r.error("axis", "the axis must not be zero", "[0, 0, 0]", "a direction");
   else e->axis.normalize();
   e->length = r.number("length");
+  e->offset = r.number("offset");
   if (!std::isfinite(env.water_depth))
     r.error("", "the seabed needs a finite water depth", "", "environment.water.depth");
   e->z_bed = env.seabed_z();
@@ -94,6 +91,14 @@ void build(const ParamReader& r, ModelBuilder& b) {
 
 }  // namespace
 
+std::unique_ptr<ForceElement> make_seabed(const SeabedSpec& spec, std::string name) {
+  auto e = std::make_unique<Seabed>();
+  static_cast<SeabedSpec&>(*e) = spec;
+  e->name = std::move(name);
+  e->type = "seabed";
+  return e;
+}
+
 void register_seabed(Registry& reg) {
   TypeInfo t;
   t.name = "seabed";
@@ -103,6 +108,7 @@ void register_seabed(Registry& reg) {
   t.params = {param("body", PType::BodyName, "the body").req(),
               param("points", PType::Vec3List, "contact points, body frame").u("m").req(),
               param("length", PType::Number, "line length each point stands for").u("m").gt(0).def(1.0),
+              param("offset", PType::Number, "contact when a point is this close above the seabed (a pipe's radius)").u("m").ge(0).def(0.0),
               param("axis", PType::Vec3, "direction of the line, body frame (axial friction)").def({1, 0, 0}),
               param("stiffness", PType::Number, "default: environment.seabed.stiffness").u("N/m^2").ge(0),
               param("damping", PType::Number, "default: environment.seabed.damping").u("N s/m^2").ge(0),

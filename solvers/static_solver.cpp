@@ -21,6 +21,11 @@ namespace rl = rigid_layout;
 // Damping of a failed Newton step: mu M with mu = (2 pi / 1 s)^2, a pseudo
 // spring that moves a free body by its load over about a second.
 constexpr double kMu0 = 4 * M_PI * M_PI;
+// Always a little of it: free rotations without any stiffness (a line's twist
+// between two ball joints) are singular directions whose finite-difference
+// noise would otherwise give huge steps; mu M of 1e-2/s^2 is far below any
+// real stiffness and only in the Jacobian, so the equilibrium is unchanged.
+constexpr double kMuMin = 1e-2;
 
 class Newton : public StaticSolver {
  public:
@@ -131,13 +136,15 @@ class Newton : public StaticSolver {
         for (int j = 0; j < 3; ++j) mass_diag_[o + 3 + j] = b.inertia(j, j);
     }
     double mu = 0;
+    // Joints close to 1e-10 of the model's size (a 1000 m line: 0.1 micrometre).
+    const double phi_tol = 1e-10 * std::max(1.0, position_scale_);
     residual(sys, y, t, lambda, r);
     // Force scale of the tolerance: the total weight or the largest load at the start.
     const double F = std::max(scale_of(m), r.head(nu).cwiseAbs().maxCoeff());
     for (int it = 0; it < max_iterations; ++it) {
       res.force_residual = r.head(nu).cwiseAbs().maxCoeff();
       res.constraint_residual = nc ? r.tail(nc).cwiseAbs().maxCoeff() : 0.0;
-      if (res.force_residual <= tolerance * F && res.constraint_residual <= 1e-10) return true;
+      if (res.force_residual <= tolerance * F && res.constraint_residual <= phi_tol) return true;
       ++res.iterations;
       // Jacobian: columns of q by forward differences, columns of lambda analytic (-G^T, 0).
       for (int j = 0; j < nu; ++j) {
@@ -166,9 +173,20 @@ class Newton : public StaticSolver {
       // some direction (a slack rope at the start) along its load instead of
       // stalling there.
       Eigen::MatrixXd Jm = J;
-      if (mu > 0)
-        for (int i = 0; i < nu; ++i) Jm(i, i) -= mu * mass_diag_[i];
-      dx = -Jm.completeOrthogonalDecomposition().solve(r);
+      for (int i = 0; i < nu; ++i) Jm(i, i) -= std::max(mu, kMuMin) * mass_diag_[i];
+      // Equilibrate: constraint rows and multiplier columns scaled by the
+      // largest stiffness, so a rank-revealing solve does not mistake the
+      // (unit-scale) constraint rows of a stiff model for round-off.
+      double S = 1;
+      for (int i = 0; i < nu; ++i) S = std::max(S, std::abs(Jm(i, i)));
+      if (nc) {
+        Jm.bottomRows(nc) *= S;
+        Jm.rightCols(nc) *= S;  // unknown dlambda / S
+      }
+      Eigen::VectorXd rs = r;
+      rs.tail(nc) *= S;
+      dx = -Jm.completeOrthogonalDecomposition().solve(rs);
+      dx.tail(nc) *= S;
       if (!dx.allFinite()) return false;
       // Backtracking line search on the scaled residual.
       const double m0 = merit(r, nu, F);
@@ -192,7 +210,7 @@ class Newton : public StaticSolver {
     }
     res.force_residual = r.head(nu).cwiseAbs().maxCoeff();
     res.constraint_residual = nc ? r.tail(nc).cwiseAbs().maxCoeff() : 0.0;
-    return res.force_residual <= tolerance * F && res.constraint_residual <= 1e-10;
+    return res.force_residual <= tolerance * F && res.constraint_residual <= phi_tol;
   }
 
   // Dynamic relaxation: RK4 pseudo-dynamics; whenever the kinetic energy

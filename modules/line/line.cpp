@@ -1,0 +1,320 @@
+// `line` assembly: the rigid finite element method for slender structures.
+// N rigid elements of length l = L/N joined by N-1 six-DOF spring-damping
+// elements (SDEs) at their common ends: axial EA/l, shear kappa G A/l,
+// bending EI/l about the element's y and z axes, torsion GJ/l, measured from
+// the straight line (the relative rotation vector of neighbouring elements).
+// Each element carries a Morison cylinder (drag, inertia, added mass,
+// buoyancy of its wet part) and, with seabed_contact, seabed points at its
+// ends. Ends are free or joined (spherical, fixed) to a body.
+#include <cmath>
+
+#include "elements/joint.hpp"
+#include "engine/model_builder.hpp"
+#include "modules/line/catenary.hpp"
+#include "modules/line/section.hpp"
+#include "modules/modules.hpp"
+
+namespace offdyn {
+namespace {
+
+class Line : public ForceElement {
+ public:
+  std::vector<int> elems;  // body index of each element
+  double l = 1;            // element length
+  double K[6] = {}, C[6] = {};  // SDE stiffness / damping: x (axial), y, z (shear), rx (torsion), ry, rz
+  LineSection sec;
+  bool seabed = false;
+  double z_bed = -INFINITY;
+
+  int sdes() const { return int(elems.size()) - 1; }
+
+  void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
+    const int n = sdes();
+    double* tension = out;
+    double* bending = out + n;
+    double* curvature = out + 2 * n;
+    double* torque = out + 3 * n;
+    double* vm = out + 4 * n;
+    double td_s = -1;
+    Vec3 td_x = Vec3::Zero();
+    for (int k = 0; k < n; ++k) {
+      const int i = elems[k], j = elems[k + 1];
+      const BodyKin &a = ctx.body(i), &b = ctx.body(j);
+      const PointRef pa{i, Vec3(0.5 * l, 0, 0)}, pb{j, Vec3(-0.5 * l, 0, 0)};
+      const Vec3 xa = ctx.position(pa), xb = ctx.position(pb);
+      const Mat3 Rt = a.R.transpose();
+      const Vec3 d = Rt * (xb - xa);
+      const Vec3 dd = Rt * (ctx.velocity(pb) - ctx.velocity(pa)) - (Rt * a.w).cross(d);
+      const Vec3 th = rotation_vector(Quat(a.R).conjugate() * Quat(b.R));
+      const Vec3 wr = Rt * (b.w - a.w);
+      Vec3 F, M;  // on element j, element i's axes
+      for (int q = 0; q < 3; ++q) {
+        F[q] = -K[q] * d[q] - C[q] * dd[q];
+        M[q] = -K[3 + q] * th[q] - C[3 + q] * wr[q];
+      }
+      const Vec3 Fw = a.R * F, Mw = a.R * M;
+      apply_pair(ctx, loads, pb, Fw, xb, pa, xa);
+      loads.moment(j, Mw);
+      loads.moment(i, -Mw);
+      tension[k] = -F.x();
+      bending[k] = std::hypot(M.y(), M.z());
+      curvature[k] = std::hypot(th.y(), th.z()) / l;
+      torque[k] = -M.x();
+      if (sec.pipe) {
+        const double sa = std::abs(tension[k]) / sec.steel_area + bending[k] * sec.outer_radius / sec.second_moment;
+        const double tau = std::abs(torque[k]) * sec.outer_radius / (2 * sec.second_moment);
+        vm[k] = std::sqrt(sa * sa + 3 * tau * tau);
+      } else {
+        vm[k] = 0;
+      }
+      const Vec3 node = 0.5 * (xa + xb);
+      if (seabed && node.z() <= z_bed) td_s = (k + 1) * l, td_x = node;
+    }
+    double* rest = out + 5 * n;
+    if (seabed) {  // the end nodes count too
+      const Vec3 first = ctx.position({elems.front(), Vec3(-0.5 * l, 0, 0)});
+      const Vec3 last = ctx.position({elems.back(), Vec3(0.5 * l, 0, 0)});
+      if (td_s < 0 && first.z() <= z_bed) td_s = 0, td_x = first;
+      if (last.z() <= z_bed) td_s = (n + 1) * l, td_x = last;
+    }
+    rest[0] = td_s;
+    for (int q = 0; q < 3; ++q) rest[1 + q] = td_x[q];
+  }
+
+  std::vector<ChannelSpec> channels() const override {
+    const int n = std::max(sdes(), 0);
+    return {{"tension", n, "N", "effective tension at each element joint (arc length (k+1) l)"},
+            {"bending_moment", n, "N m", "bending moment magnitude at each joint"},
+            {"curvature", n, "1/m", "curvature at each joint"},
+            {"torque", n, "N m", "torsional moment at each joint"},
+            {"von_mises", n, "Pa", "HMH stress at the outer fibre from tension, bending and torsion (pipe sections; else 0)"},
+            {"touchdown_arc_length", 1, "m", "arc length from the first end of the seabed contact nearest the last end (-1: none)"},
+            {"touchdown_position", 3, "m", "position of that point"}};
+  }
+  std::vector<int> bodies() const override { return elems; }
+  std::vector<StiffnessEstimate> stiffness() const override {
+    std::vector<StiffnessEstimate> s;
+    for (int k = 0; k + 1 < int(elems.size()); ++k) {
+      s.push_back({K[0], C[0], elems[k], elems[k + 1], false});
+      s.push_back({std::max(K[4], K[5]), std::max(C[4], C[5]), elems[k], elems[k + 1], true});
+    }
+    return s;
+  }
+};
+
+// A frame with x along t and z as close to world up as possible.
+Quat frame_along(const Vec3& t) {
+  const Vec3 x = t.normalized();
+  const Vec3 ref = std::abs(x.z()) < 0.99 ? Vec3::UnitZ() : Vec3::UnitX();
+  const Vec3 z = (ref - ref.dot(x) * x).normalized();
+  Mat3 R;
+  R.col(0) = x, R.col(1) = z.cross(x), R.col(2) = z;
+  return Quat(R);
+}
+
+// N + 1 nodes at equal arc length along a polyline.
+std::vector<Vec3> resample(const std::vector<Vec3>& path, int N) {
+  std::vector<double> s{0};
+  for (std::size_t i = 1; i < path.size(); ++i) s.push_back(s.back() + (path[i] - path[i - 1]).norm());
+  std::vector<Vec3> out;
+  std::size_t seg = 1;
+  for (int k = 0; k <= N; ++k) {
+    const double sk = s.back() * k / N;
+    while (seg + 1 < path.size() && s[seg] < sk) ++seg;
+    const double f = s[seg] > s[seg - 1] ? (sk - s[seg - 1]) / (s[seg] - s[seg - 1]) : 0.0;
+    out.push_back(path[seg - 1] + f * (path[seg] - path[seg - 1]));
+  }
+  return out;
+}
+
+const std::vector<ParamSpec>& end_fields() {
+  static const std::vector<ParamSpec> f = {
+      param("joint", PType::Choice, "free end, pinned (spherical) or clamped (fixed)").one_of({"free", "spherical", "fixed"}).def("free"),
+      param("body", PType::BodyName, "the body it is joined to").def("ground"),
+      param("point", PType::Vec3, "joint point, body frame; default where the end starts").u("m")};
+  return f;
+}
+
+void add_end(const ParamReader& e, ModelBuilder& b, const std::string& name, int elem, const Vec3& local,
+             const Vec3& where) {
+  const std::string kind = e.str("joint");
+  if (kind == "free") return;
+  auto j = std::make_unique<RigidJoint>();
+  j->name = name;
+  j->type = kind;
+  j->pointer = e.pointer();
+  j->kind = kind == "fixed" ? RigidJoint::Kind::Fixed : RigidJoint::Kind::Spherical;
+  j->body1 = b.body(e.str("body"), e.ptr("body"));
+  j->body2 = elem;
+  const Mat3 R1 = b.initial_rotation(j->body1), R2 = b.initial_rotation(elem);
+  const Vec3 r1 = b.initial_position({j->body1, Vec3::Zero()});
+  j->s1 = e.has("point") ? e.vec3("point") : Vec3(R1.transpose() * (where - r1));
+  j->s2 = local;
+  j->F1 = R1.transpose();  // world axes at the start, in each body
+  j->F2 = R2.transpose();
+  b.add_constraint(std::move(j));
+}
+
+void build(const ParamReader& r, ModelBuilder& b) {
+  const std::string name = r.str("name");
+  const int N = r.integer("elements");
+  const LineSection sec = read_section(r.sub("section"));
+  if (sec.mass_per_length <= 0 || N < 1) return;
+  const Environment& env = b.environment();
+  // Initial geometry: nodes along a straight line, a path or a catenary.
+  std::vector<Vec3> path;
+  if (r.has("path") == (r.has("from") || r.has("to"))) {
+    r.error("", "give 'from' and 'to', or a 'path'", "", "the initial geometry of the line");
+    return;
+  }
+  if (r.has("path")) {
+    path = r.vec3_list("path");
+    if (path.size() < 2) {
+      r.error("path", "a path needs at least two points", std::to_string(path.size()));
+      return;
+    }
+  } else {
+    if (!r.has("from") || !r.has("to")) {
+      r.error(r.has("from") ? "to" : "from", "a line needs both 'from' and 'to'");
+      return;
+    }
+    path = {r.vec3("from"), r.vec3("to")};
+  }
+  double geo = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) geo += (path[i] - path[i - 1]).norm();
+  if (geo <= 0) {
+    r.error("to", "the line has zero length", "", "two different end points");
+    return;
+  }
+  const double L = r.has("length") ? r.number("length") : geo;
+  const std::string shape = r.str("shape");
+  std::vector<Vec3> nodes;
+  if (shape == "catenary") {
+    if (r.has("path")) r.error("shape", "a catenary is set by 'from' and 'to', not a path");
+    nodes = catenary_nodes(path.front(), path.back(), L, N,
+                           r.flag("seabed_contact") && std::isfinite(env.water_depth) ? env.seabed_z() : -INFINITY);
+  } else {
+    nodes = resample(path, N);
+  }
+  // Nodes resting on the seabed start at their static penetration w / k, not
+  // on the kink of the contact law (where a Newton step would see no stiffness).
+  if (r.flag("seabed_contact") && std::isfinite(env.water_depth) && env.seabed.stiffness > 0) {
+    const double g = b.model().gravity.norm();
+    const double w = (sec.mass_per_length - env.water_density * sec.outer_area()) * g;
+    const double zc = env.seabed_z() + r.number("seabed_offset");
+    if (w > 0)
+      for (Vec3& x : nodes)
+        if (x.z() <= zc + 1e-9 * L) x.z() = zc - w / env.seabed.stiffness;
+  }
+  const double l = L / N, m = sec.mass_per_length * l;
+  auto line = std::make_unique<Line>();
+  line->name = name;
+  line->type = "line";
+  line->pointer = r.pointer();
+  line->l = l;
+  line->sec = sec;
+  const double EI = std::max(sec.EIy, sec.EIz);
+  const double k[6] = {sec.EA / l, sec.GA / l, sec.GA / l, sec.GJ / l, sec.EIy / l, sec.EIz / l};
+  const ParamReader damp = r.sub("damping");
+  if (damp.has("ratio") && damp.has("time_constant"))
+    damp.error("", "give ratio or time_constant, not both");
+  const double Ip = m * sec.polar_radius2, It = m * l * l / 12 + 0.5 * Ip;
+  for (int q = 0; q < 6; ++q) {
+    line->K[q] = k[q];
+    if (damp.has("time_constant")) line->C[q] = damp.number("time_constant") * k[q];
+    else if (damp.has("ratio")) line->C[q] = 2 * damp.number("ratio") * std::sqrt(k[q] * (q < 3 ? 0.5 * m : q == 3 ? Ip : It));
+  }
+  (void)EI;
+  for (int i = 0; i < N; ++i) {
+    BodyDef body;
+    body.name = name + "." + std::to_string(i);
+    body.type = "rigid";
+    body.pointer = r.pointer();
+    body.kind = BodyKind::Rigid;
+    body.mass = m;
+    body.inertia = Vec3(Ip, It, It).asDiagonal();
+    body.inertia_inv = body.inertia.inverse();
+    body.position = 0.5 * (nodes[i] + nodes[i + 1]);
+    body.orientation = frame_along(nodes[i + 1] - nodes[i]);
+    line->elems.push_back(int(b.model().bodies.size()));
+    b.add_body(std::move(body));
+  }
+  auto& index = b.model().body_index;
+  index[name + ".first"] = line->elems.front();
+  index[name + ".last"] = line->elems.back();
+  // Fluid loads and seabed on every element.
+  const ParamReader hydro = r.sub("hydro");
+  const bool seabed = r.flag("seabed_contact");
+  if (seabed && !std::isfinite(env.water_depth))
+    r.error("seabed_contact", "seabed contact needs a finite water depth", "true", "environment.water.depth");
+  line->seabed = seabed;
+  line->z_bed = seabed ? env.seabed_z() : -INFINITY;
+  for (int i = 0; i < N; ++i) {
+    const int e = line->elems[i];
+    MorisonSpec ms;
+    ms.body = e;
+    ms.from = Vec3(-0.5 * l, 0, 0), ms.to = Vec3(0.5 * l, 0, 0);
+    ms.D = sec.diameter, ms.area = sec.outer_area();
+    ms.cdn = hydro.number("cd_normal"), ms.cdt = hydro.number("cd_tangential");
+    ms.can = hydro.number("ca_normal"), ms.cat = hydro.number("ca_tangential");
+    ms.buoyancy = r.flag("buoyancy");
+    ms.segments = 1;
+    ms.gravity = b.model().gravity;
+    ms.env = &env;
+    b.add_force(make_morison(ms, name + ".hydro." + std::to_string(i)));
+    if (!seabed) continue;
+    SeabedSpec ss;
+    ss.body = e;
+    ss.points = {Vec3(-0.5 * l, 0, 0), Vec3(0.5 * l, 0, 0)};
+    ss.length = 0.5 * l;
+    ss.offset = r.number("seabed_offset");
+    ss.k = env.seabed.stiffness, ss.c = env.seabed.damping;
+    ss.mu_a = env.seabed.friction_axial, ss.mu_l = env.seabed.friction_lateral;
+    ss.v_slip = env.seabed.slip_velocity;
+    ss.z_bed = env.seabed_z();
+    if (ss.k <= 0) r.error("seabed_contact", "seabed contact needs environment.seabed.stiffness > 0");
+    b.add_force(make_seabed(ss, name + ".seabed." + std::to_string(i)));
+  }
+  const int first = line->elems.front(), last = line->elems.back();
+  b.add_force(std::move(line));
+  const ParamReader ends = r.sub("ends");
+  add_end(ends.sub("first"), b, name + ".end_first", first, Vec3(-0.5 * l, 0, 0), nodes.front());
+  add_end(ends.sub("last"), b, name + ".end_last", last, Vec3(0.5 * l, 0, 0), nodes.back());
+}
+
+}  // namespace
+
+void register_line(Registry& reg) {
+  TypeInfo t;
+  t.name = "line";
+  t.category = Category::Assembly;
+  t.summary = "a pipeline, riser, rope or boom as N rigid finite elements joined by 6-DOF spring-damping "
+              "elements, with Morison loads, buoyancy and seabed contact on every element";
+  t.params = {
+      param("elements", PType::Integer, "number of rigid finite elements N (bodies NAME.0 ... NAME.N-1)").ge(1).req(),
+      param("from", PType::Vec3, "initial position of the first end").u("m"),
+      param("to", PType::Vec3, "initial position of the last end").u("m"),
+      param("path", PType::Vec3List, "initial geometry as a polyline (instead of from/to)").u("m"),
+      param("shape", PType::Choice, "between from and to: straight, or a catenary (resting on the seabed where it reaches it)").one_of({"straight", "catenary"}).def("straight"),
+      param("length", PType::Number, "unstretched length; default the initial geometry's").u("m").gt(0),
+      param("section", PType::Object, "pipe geometry and material, or direct properties").with(section_params()).req(),
+      param("hydro", PType::Object, "Morison coefficients of every element").with({
+          param("cd_normal", PType::Number, "drag across the axis").ge(0).def(0.0),
+          param("cd_tangential", PType::Number, "drag along the axis (area pi D l)").ge(0).def(0.0),
+          param("ca_normal", PType::Number, "added mass across the axis").ge(0).def(0.0),
+          param("ca_tangential", PType::Number, "added mass along the axis").ge(0).def(0.0)}),
+      param("buoyancy", PType::Bool, "buoyancy of the wet part of every element").def(true),
+      param("seabed_contact", PType::Bool, "contact of the element ends with the environment's seabed").def(false),
+      param("seabed_offset", PType::Number, "the axis touches when this close above the seabed (0: the axis rests on it)").u("m").ge(0).def(0.0),
+      param("damping", PType::Object, "structural damping of the SDEs").with({
+          param("ratio", PType::Number, "fraction of critical of each SDE on its element's mass").ge(0),
+          param("time_constant", PType::Number, "stiffness-proportional: c = time_constant * k").u("s").ge(0)}),
+      param("ends", PType::Object, "end conditions").with({
+          param("first", PType::Object, "the first end").with(end_fields()),
+          param("last", PType::Object, "the last end").with(end_fields())})};
+  t.outputs = Line().channels();
+  t.build = build;
+  reg.add(std::move(t));
+}
+
+}  // namespace offdyn

@@ -1,0 +1,23 @@
+// Cross-section of a line: from pipe geometry and material, or given
+// directly as line properties (mass per length, diameter, EA, EI, GJ).
+#pragma once
+#include "engine/params.hpp"
+
+namespace offdyn {
+
+struct LineSection {
+  double mass_per_length = 0;   // structure plus contents [kg/m]
+  double diameter = 0;          // hydrodynamic and buoyancy diameter [m]
+  double EA = 0, EIy = 0, EIz = 0, GJ = 0, GA = 0;  // GA: shear stiffness (kappa G A) [N]
+  double polar_radius2 = 0;     // axial moment of inertia per mass [m^2]
+  bool pipe = false;            // stresses available (geometry given)
+  double steel_area = 0, second_moment = 0, outer_radius = 0, yield_stress = 0;
+
+  double outer_area() const { return 0.25 * M_PI * diameter * diameter; }
+};
+
+// Reads `section` (a ParamReader over the section object); errors go to it.
+LineSection read_section(const ParamReader& s);
+const std::vector<ParamSpec>& section_params();
+
+}  // namespace offdyn
