@@ -115,8 +115,9 @@ TEST(Static, PinnedBodyOnASpringBalancesMoments) {
   EXPECT_NEAR(x.norm(), std::sqrt(1.25), 1e-10);  // stays on the pin's sphere
   const Vec3 F(test::channel_value(sys, "k.force", 0, y).data());
   const Vec3 W(0, 0, -98.1), R(test::channel_value(sys, "pin.reaction", 0, y).data());
-  EXPECT_NEAR((F + W + R).norm(), 0, 1e-8);        // forces balance
-  EXPECT_NEAR(x.cross(F + W).norm(), 0, 1e-8);     // moments about the pin balance
+  // The solver stops at a residual of 1e-6 of the weight (98.1 N): balance to that.
+  EXPECT_NEAR((F + W + R).norm(), 0, 1e-4);        // forces balance
+  EXPECT_NEAR(x.cross(F + W).norm(), 0, 1e-4);     // moments about the pin balance
 }
 
 TEST(Static, NewtonStartsFromASlackRope) {
