@@ -116,16 +116,19 @@ void build_section(const Registry& reg, Category cat, const json& scene, ModelBu
 }
 
 void add_body_channels(Model& m) {
-  for (std::size_t i = 1; i < m.bodies.size(); ++i) {
-    const BodyDef& b = m.bodies[i];
-    if (b.kind == BodyKind::Ground) continue;
+  auto add = [&m](const std::string& name, int i) {
     using S = Channel::Source;
-    m.channels.push_back({b.name + ".position", 3, "m", S::BodyPosition, int(i)});
-    m.channels.push_back({b.name + ".velocity", 3, "m/s", S::BodyVelocity, int(i)});
-    m.channels.push_back({b.name + ".acceleration", 3, "m/s^2", S::BodyAcceleration, int(i)});
-    m.channels.push_back({b.name + ".angular_velocity", 3, "rad/s", S::BodyAngularVelocity, int(i)});
-    m.channels.push_back({b.name + ".euler_zyx", 3, "rad", S::BodyEuler, int(i)});
-  }
+    m.channels.push_back({name + ".position", 3, "m", S::BodyPosition, i});
+    m.channels.push_back({name + ".velocity", 3, "m/s", S::BodyVelocity, i});
+    m.channels.push_back({name + ".acceleration", 3, "m/s^2", S::BodyAcceleration, i});
+    m.channels.push_back({name + ".angular_velocity", 3, "rad/s", S::BodyAngularVelocity, i});
+    m.channels.push_back({name + ".euler_zyx", 3, "rad", S::BodyEuler, i});
+  };
+  for (std::size_t i = 1; i < m.bodies.size(); ++i)
+    if (m.bodies[i].kind != BodyKind::Ground) add(m.bodies[i].name, int(i));
+  // Aliases (a line's NAME.first and NAME.last) output under their own names too.
+  for (const auto& [name, i] : m.body_index)
+    if (i > 0 && name != m.bodies[i].name && m.bodies[i].kind != BodyKind::Ground) add(name, i);
 }
 
 void layout(Model& m, Diagnostics& diag) {

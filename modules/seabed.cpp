@@ -1,6 +1,7 @@
 // `seabed`: points of a body on the flat seabed of the environment (at the
 // water depth). Each point stands for `length` metres of line: normal force
-// (k delta + c delta') l while it penetrates (never pulling), and Coulomb
+// (k delta + c delta') l while it penetrates (never pulling; the spring starts
+// C1-smooth over the first 0.1 mm, k (delta - 0.05 mm) beyond), and Coulomb
 // friction with separate coefficients along and across the line's axis,
 // on the friction ellipse and regularised (viscous) below the slip velocity:
 //   F_t = -N (mu_a^2 v_a e_a + mu_l^2 v_l e_l) / sqrt(mu_a^2 v_a^2 + mu_l^2 v_l^2) * |v| / sqrt(|v|^2 + v_slip^2),
@@ -12,6 +13,8 @@
 
 namespace offdyn {
 namespace {
+
+constexpr double kSmooth = 1e-4;  // m
 
 class Seabed : public ForceElement, public SeabedSpec {
  public:
@@ -31,7 +34,10 @@ class Seabed : public ForceElement, public SeabedSpec {
       max_pen = std::max(max_pen, pen);
       if (pen <= 0) continue;
       const Vec3 v = ctx.velocity_at(body, x);
-      const double N = std::max(0.0, (k * pen - c * v.z()) * length);
+      // C1 start over the first kSmooth of penetration: a Newton iteration
+      // would cycle at the kink of k * max(0, pen) (nodes touching and lifting).
+      const double spring = pen < kSmooth ? k * pen * pen / (2 * kSmooth) : k * (pen - 0.5 * kSmooth);
+      const double N = std::max(0.0, (spring - c * v.z()) * length);
       if (N == 0) continue;
       const double va = v.dot(ea), vl = v.dot(el);
       const double w = std::sqrt(mu_a * mu_a * va * va + mu_l * mu_l * vl * vl);

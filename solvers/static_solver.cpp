@@ -227,6 +227,7 @@ class Newton : public StaticSolver {
       }
     if (lam > 0) h = 1.0 / lam;  // well inside RK4's stability bound of 2.78
     double ke_prev = 0;
+    const std::vector<double> start = y;
     for (int step = 0; step < 20000; ++step) {
       sys.rhs(t, y.data(), k1.data());
       for (std::size_t i = 0; i < y.size(); ++i) tmp[i] = y[i] + 0.5 * h * k1[i];
@@ -247,6 +248,10 @@ class Newton : public StaticSolver {
           const Vec3 w(s[rl::w], s[rl::w + 1], s[rl::w + 2]);
           ke += 0.5 * w.dot(b.inertia * w);
         }
+      }
+      if (!std::isfinite(ke)) {  // the pseudo-dynamics blew up: give Newton its start back
+        y = start;
+        break;
       }
       if (ke < ke_prev) zero_velocities(m, y), ke = 0;
       ke_prev = ke;

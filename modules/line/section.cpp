@@ -16,7 +16,7 @@ const std::vector<ParamSpec>& section_params() {
       param("mass_per_length", PType::Number, "direct: mass per length including contents").u("kg/m").gt(0),
       param("diameter", PType::Number, "direct: hydrodynamic and buoyancy diameter").u("m").gt(0),
       param("EA", PType::Number, "direct: axial stiffness").u("N").gt(0),
-      param("EI", PType::Numbers, "direct: bending stiffness, one value or [EI_y, EI_z]").u("N m^2").len({1, 2}),
+      param("EI", PType::Any, "direct: bending stiffness, a number or [EI_y, EI_z]").u("N m^2"),
       param("GJ", PType::Number, "direct: torsional stiffness; default EI / 1.3").u("N m^2").gt(0)};
   return p;
 }
@@ -67,7 +67,20 @@ LineSection read_section(const ParamReader& s) {
     c.mass_per_length = s.number("mass_per_length");
     c.diameter = s.number("diameter");
     c.EA = s.number("EA");
-    const auto ei = s.has("EI") ? s.numbers("EI") : std::vector<double>{0.0};
+    std::vector<double> ei{0.0};
+    if (s.has("EI")) {
+      const json& v = s.raw("EI");
+      std::string err;
+      double a = 0, b = 0;
+      const bool one = !v.is_array() && s.parameters().to_number(v, a, err);
+      const bool two = v.is_array() && v.size() == 2 && s.parameters().to_number(v[0], a, err) &&
+                       s.parameters().to_number(v[1], b, err);
+      if ((!one && !two) || a < 0 || b < 0) {
+        s.error("EI", "expected a bending stiffness >= 0 or [EI_y, EI_z]", short_dump(v), "a number or [EI_y, EI_z]");
+        return c;
+      }
+      ei = two ? std::vector<double>{a, b} : std::vector<double>{a};
+    }
     c.EIy = ei[0];
     c.EIz = ei.size() > 1 ? ei[1] : ei[0];
     c.GJ = s.has("GJ") ? s.number("GJ") : std::max(c.EIy, c.EIz) / 1.3;
