@@ -255,13 +255,14 @@ std::string bed_scene(double fx, double fy) {
 }  // namespace
 
 TEST(Seabed, PenetrationAndAnisotropicFriction) {
-  // Resting: penetration m g / (k l) = 981 / 2e5.
+  // Resting: penetration m g / (k l) = 981 / 2e5, plus half the 0.1 mm smooth start.
   const double W = 100 * kG;
   {
     auto m = test::compile_ok(bed_scene(0, 0));
     const auto r = test::integrate(*m, 0.1);
     ASSERT_TRUE(r.result.ok);
-    EXPECT_NEAR(-100 - r.rec.y.back()[2], W / 2e5, 1e-8);
+    // The spring starts C1 over 0.1 mm: beyond it k (delta - 0.05 mm).
+    EXPECT_NEAR(-100 - r.rec.y.back()[2], W / 2e5 + 0.5e-4, 1e-8);
   }
   // Pushed along the axis with 1.5 mu_a N: slides at (F - mu_a N)/m = 0.1 g... ;
   // across with 1.5 mu_l N likewise with mu_l; below mu N it creeps only at the
