@@ -16,6 +16,7 @@ struct ChannelSpec {
   int size = 1;          // 1 scalar, 3 vector
   std::string unit;
   std::string doc;
+  bool along = false;  // one value per entry of range_abscissa() (goes into ranges.csv)
 };
 
 class EvalContext {
@@ -109,6 +110,9 @@ class ForceElement {
   // Fluid added mass: elements that have it say so and add it in added_mass().
   virtual bool has_added_mass() const { return false; }
   virtual void added_mass(const EvalContext& ctx, AddedMass& m) const {}
+  // Elements with values along a length (a line): the abscissa (arc length)
+  // of each entry of their array channels, which go into ranges.csv.
+  virtual std::vector<double> range_abscissa() const { return {}; }
   // Its stiffest springs, for the stability limit of explicit solvers (none by default).
   virtual std::vector<StiffnessEstimate> stiffness() const { return {}; }
 

@@ -67,6 +67,7 @@ struct Model {
   double output_dt = 0.01;
   std::vector<std::string> output_channels;  // selected names; empty: all
   double divergence_limit = 1e8;
+  std::vector<double> range_times;  // snapshots in ranges.csv (see ForceElement::range_abscissa)
 
   const Channel* find_channel(const std::string& name) const;
   const Constraint* find_constraint(const std::string& name) const;

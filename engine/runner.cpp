@@ -1,5 +1,7 @@
 #include "engine/runner.hpp"
 
+#include "engine/ranges.hpp"
+
 #include <unistd.h>
 
 #include <chrono>
@@ -72,8 +74,8 @@ struct ColumnStats {
 
 class ResultWriter : public OutputSink {
  public:
-  ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress)
-      : sys_(sys), progress_(progress) {
+  ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress, RangeRecorder& ranges)
+      : sys_(sys), progress_(progress), ranges_(ranges) {
     const Model& m = sys.model();
     // Columns in the order the user listed them (a channel or one column of it).
     std::vector<std::pair<const Channel*, int>> picks;  // column -1: all of them
@@ -106,6 +108,7 @@ class ResultWriter : public OutputSink {
 
   void sample(double t, const double* y) override {
     sys_.sample(t, y, channels_, row_.data());
+    if (!ranges_.empty()) ranges_.observe(t, sys_.workspace().outputs.data(), sys_.model().output_dt);
     csv_ << t;
     for (std::size_t j = 0; j < keep_.size(); ++j) {
       const double v = row_[keep_[j]];
@@ -139,6 +142,7 @@ class ResultWriter : public OutputSink {
  private:
   System& sys_;
   Progress& progress_;
+  RangeRecorder& ranges_;
   std::vector<const Channel*> channels_;
   std::vector<int> keep_;
   std::vector<std::string> names_;
@@ -207,7 +211,8 @@ int run_model(const Model& model, const RunOptions& opt) {
     return s;
   }();
   Progress progress(opt.quiet, 0, t_last);
-  ResultWriter writer(sys, opt.out_dir, progress);
+  RangeRecorder ranges(model);
+  ResultWriter writer(sys, opt.out_dir, progress, ranges);
   if (!writer.good()) {
     std::cerr << "offdyn: cannot write to '" << opt.out_dir.string() << "'\n";
     return 2;
@@ -230,7 +235,8 @@ int run_model(const Model& model, const RunOptions& opt) {
                         {"dynamic_relaxation", r.relaxed},
                         {"wall_seconds", seconds_since(t0)},
                         {"ok", r.ok}});
-      write_static(sys, t, y, opt.out_dir);
+      write_static(sys, t, y, opt.out_dir);  // leaves the outputs of the equilibrium in the workspace
+      if (!ranges.empty()) ranges.snapshot("static", t, sys.workspace().outputs.data());
       if (!r.ok) {
         failure = "static stage " + st.pointer + ": " + r.message;
         code = 3;
@@ -263,6 +269,13 @@ int run_model(const Model& model, const RunOptions& opt) {
   }
   if (writer.rows() == 0) writer.sample(t, y.data());  // statics only: one row at the equilibrium
   writer.close();
+  if (!ranges.empty()) {
+    if (model.stages.empty() || model.stages.back().kind == Stage::Kind::Dynamic) {
+      sys.sample(t, y.data(), {}, nullptr);
+      ranges.snapshot("end", t, sys.workspace().outputs.data());
+    }
+    ranges.write(opt.out_dir / "ranges.csv");
+  }
   progress.done();
   nlohmann::json summary = {{"scene", opt.scene_file},
                             {"case", opt.case_name},

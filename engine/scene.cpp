@@ -41,6 +41,8 @@ const std::vector<ParamSpec>& top_level_specs() {
       param("output", PType::Object, "what is written").with({
           param("dt", PType::Number, "output interval").u("s").gt(0).def(0.01),
           param("channels", PType::StringList, "channel or column names; default: every channel"),
+          param("range_times", PType::Numbers, "times at which ranges.csv holds the lines' values along arc length "
+                "(besides the end of each stage and the envelopes)").u("s"),
           param("divergence_limit", PType::Number,
                 "a state component beyond this magnitude stops the run as diverged").gt(0).def(1e8)}),
       param("cases", PType::Object, "case name -> JSON merge patch (RFC 7386) of this scene"),
@@ -387,6 +389,7 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
   const ParamReader out = top.sub("output");
   model->output_dt = out.has("dt") ? out.number("dt") : 0.01;
   model->divergence_limit = out.has("divergence_limit") ? out.number("divergence_limit") : 1e8;
+  if (out.has("range_times")) model->range_times = out.numbers("range_times");
   layout(*model, diag);
   if (out.has("channels") && out.raw("channels").is_array()) {
     std::vector<std::string> known;

@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -98,6 +99,43 @@ TEST(Cli, ValidateChecksEveryCase) {
   EXPECT_NE(r.output.find("[case broken] /bodies/0/mass"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("[case ok]"), std::string::npos) << r.output;
   EXPECT_EQ(run_offdyn("validate " + src("models/examples/snap_load.json")).code, 0);
+}
+
+TEST(Cli, LinesWriteRangeResults) {
+  // A 20 m hanging chain of 4 elements, static then 2 s of motion at its top:
+  // ranges.csv holds the static shape, the requested time, the end and the
+  // envelopes, 3 joints each, and the envelopes bracket every snapshot.
+  const std::string scene = write("ranges.json", R"({
+    "motions": { "m": { "type": "harmonic", "heave": [ { "amplitude": 0.2, "period": 2 } ] } },
+    "bodies": [ { "name": "top", "type": "kinematic", "position": [0, 0, 30], "motion": "m" } ],
+    "assemblies": [ { "name": "chain", "type": "line", "elements": 4, "from": [0, 0, 30], "to": [0, 0, 10],
+      "section": { "mass_per_length": 10, "diameter": 0.05, "EA": 1e6, "EI": 1 },
+      "damping": { "ratio": 0.05 }, "ends": { "first": { "joint": "spherical", "body": "top" } } } ],
+    "analysis": [ { "type": "static" }, { "type": "dynamic", "t_end": 2, "solver": { "type": "dopri5" } } ],
+    "output": { "dt": 0.1, "range_times": [1.0], "channels": ["chain.tension"] } })");
+  const std::string out = testing::TempDir() + "/cli_ranges";
+  const Result r = run_offdyn("run " + scene + " --quiet --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::istringstream csv(read(out + "/ranges.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "line,kind,time,arc_length,tension,bending_moment,curvature,torque,von_mises");
+  std::map<std::string, std::vector<double>> tension;  // kind -> tension at the 3 joints
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    ASSERT_EQ(cells.size(), 9u) << line;
+    tension[cells[1]].push_back(std::stod(cells[4]));
+  }
+  for (const char* kind : {"static", "at", "end", "min", "max"}) EXPECT_EQ(tension[kind].size(), 3u) << kind;
+  // Statically the joint at 5 m from the top carries the 15 m below it: 1471.5 N.
+  EXPECT_NEAR(tension["static"][0], 15 * 10 * 9.81, 1e-3);
+  for (const char* kind : {"static", "at", "end"})
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LE(tension["min"][k], tension[kind][k] + 1e-9) << kind;
+      EXPECT_GE(tension["max"][k], tension[kind][k] - 1e-9) << kind;
+    }
 }
 
 TEST(Cli, RaoCheckWritesCsvAndSvg) {

@@ -83,15 +83,20 @@ class Line : public ForceElement {
 
   std::vector<ChannelSpec> channels() const override {
     const int n = std::max(sdes(), 0);
-    return {{"tension", n, "N", "effective tension at each element joint (arc length (k+1) l)"},
-            {"bending_moment", n, "N m", "bending moment magnitude at each joint"},
-            {"curvature", n, "1/m", "curvature at each joint"},
-            {"torque", n, "N m", "torsional moment at each joint"},
-            {"von_mises", n, "Pa", "HMH stress at the outer fibre from tension, bending and torsion (pipe sections; else 0)"},
+    return {{"tension", n, "N", "effective tension at each element joint (arc length (k+1) l)", true},
+            {"bending_moment", n, "N m", "bending moment magnitude at each joint", true},
+            {"curvature", n, "1/m", "curvature at each joint", true},
+            {"torque", n, "N m", "torsional moment at each joint", true},
+            {"von_mises", n, "Pa", "HMH stress at the outer fibre from tension, bending and torsion (pipe sections; else 0)", true},
             {"touchdown_arc_length", 1, "m", "arc length from the first end of the seabed contact nearest the last end (-1: none)"},
             {"touchdown_position", 3, "m", "position of that point"}};
   }
   std::vector<int> bodies() const override { return elems; }
+  std::vector<double> range_abscissa() const override {  // arc length of each joint
+    std::vector<double> s;
+    for (int k = 0; k < sdes(); ++k) s.push_back((k + 1) * l);
+    return s;
+  }
   std::vector<StiffnessEstimate> stiffness() const override {
     std::vector<StiffnessEstimate> s;
     for (int k = 0; k + 1 < int(elems.size()); ++k) {
