@@ -209,3 +209,27 @@ TEST(JLay, ForcesAtSMatchTheSeedProgramWithinOnePointFivePercent) {
     EXPECT_LT(std::abs(ez), 0.015) << row.name;
   }
 }
+
+TEST(Lines, PipeStressFromWallTensionBendingAndPressure) {
+  // A 20 m empty steel pipe hanging straight down from z = -100 m in two
+  // elements: at the middle joint (z = -110 m) the effective tension is the
+  // submerged weight of the 10 m below; with the external pressure the wall
+  // tension is T_eff + p_e A_e, the hoop stress -p_e D / (2 t), and the HMH
+  // stress sqrt(sa^2 + sh^2 - sa sh) (no bending, no torsion).
+  const double D = 0.2, t = 0.01, Di = D - 2 * t, rho = 1025, g = 9.81;
+  const double As = M_PI / 4 * (D * D - Di * Di), Ae = M_PI / 4 * D * D;
+  auto m = test::compile_ok(R"({ "environment": { "water": { "depth": 500 } },
+    "assemblies": [ { "name": "pipe", "type": "line", "elements": 2, "from": [0, 0, -100], "to": [0, 0, -120],
+      "section": { "outer_diameter": 0.2, "wall_thickness": 0.01, "youngs_modulus": 2e11, "density": 7850 },
+      "ends": { "first": { "joint": "spherical" } } } ],
+    "analysis": [ { "type": "static" } ] })");
+  System sys(*m);
+  auto y = sys.initial_state();
+  ASSERT_TRUE(solve_static(*m, sys, y).ok);
+  // The static residual is 1e-6 of the weight; the stretch (1e-5 m) moves the node negligibly.
+  const double T = (7850 * As - rho * Ae) * g * 10;
+  EXPECT_NEAR(test::channel_value(sys, "pipe.tension", 0, y)[0], T, 1e-5 * T);
+  const double pe = rho * g * 110, sa = (T + pe * Ae) / As, sh = -pe * D / (2 * t);
+  const double vm = std::sqrt(sa * sa + sh * sh - sa * sh);
+  EXPECT_NEAR(test::channel_value(sys, "pipe.von_mises", 0, y)[0], vm, 1e-5 * vm);
+}

@@ -26,7 +26,29 @@ class Line : public ForceElement {
   bool seabed = false;
   double z_bed = -INFINITY;
 
+  double rho_g = 0, water_level = 0;  // hydrostatic pressure below the still water level
+
   int sdes() const { return int(elems.size()) - 1; }
+
+  // HMH stress at the worse outer fibre of a pipe at height z: wall tension
+  // T_eff + p_e A_e - p_i A_i (effective to true wall force), bending, the
+  // thin-wall hoop stress (p_i D_i - p_e D_e) / (2 t) and torsion; the radial
+  // stress is neglected.
+  double von_mises(double T_eff, double M, double Mt, double z) const {
+    const double pe = z < water_level ? rho_g * (water_level - z) : 0.0;
+    const double pi = sec.contents_pressure_factor * pe;
+    const double Ae = sec.outer_area(), Ai = 0.25 * M_PI * sec.inner_diameter * sec.inner_diameter;
+    const double Tw = T_eff + pe * Ae - pi * Ai;
+    const double sb = M * sec.outer_radius / sec.second_moment;
+    const double sh = (pi * sec.inner_diameter - pe * sec.diameter) / (2 * sec.wall);
+    const double tau = std::abs(Mt) * sec.outer_radius / (2 * sec.second_moment);
+    double worst = 0;
+    for (double sign : {-1.0, 1.0}) {
+      const double sa = Tw / sec.steel_area + sign * sb;
+      worst = std::max(worst, std::sqrt(sa * sa + sh * sh - sa * sh + 3 * tau * tau));
+    }
+    return worst;
+  }
 
   void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
     const int n = sdes();
@@ -60,14 +82,8 @@ class Line : public ForceElement {
       bending[k] = std::hypot(M.y(), M.z());
       curvature[k] = std::hypot(th.y(), th.z()) / l;
       torque[k] = -M.x();
-      if (sec.pipe) {
-        const double sa = std::abs(tension[k]) / sec.steel_area + bending[k] * sec.outer_radius / sec.second_moment;
-        const double tau = std::abs(torque[k]) * sec.outer_radius / (2 * sec.second_moment);
-        vm[k] = std::sqrt(sa * sa + 3 * tau * tau);
-      } else {
-        vm[k] = 0;
-      }
       const Vec3 node = 0.5 * (xa + xb);
+      vm[k] = sec.pipe ? von_mises(tension[k], bending[k], torque[k], node.z()) : 0.0;
       if (seabed && node.z() <= z_bed) td_s = (k + 1) * l, td_x = node;
     }
     double* rest = out + 5 * n;
@@ -87,7 +103,7 @@ class Line : public ForceElement {
             {"bending_moment", n, "N m", "bending moment magnitude at each joint", true},
             {"curvature", n, "1/m", "curvature at each joint", true},
             {"torque", n, "N m", "torsional moment at each joint", true},
-            {"von_mises", n, "Pa", "HMH stress at the outer fibre from tension, bending and torsion (pipe sections; else 0)", true},
+            {"von_mises", n, "Pa", "HMH stress at the outer fibre: wall tension, bending, hoop stress of the pressures, torsion (pipe sections; else 0)", true},
             {"touchdown_arc_length", 1, "m", "arc length from the first end of the seabed contact nearest the last end (-1: none)"},
             {"touchdown_position", 3, "m", "position of that point"}};
   }
@@ -218,6 +234,8 @@ void build(const ParamReader& r, ModelBuilder& b) {
   line->pointer = r.pointer();
   line->l = l;
   line->sec = sec;
+  line->rho_g = env.water_density * b.model().gravity.norm();
+  line->water_level = env.water_level;
   const double EI = std::max(sec.EIy, sec.EIz);
   const double k[6] = {sec.EA / l, sec.GA / l, sec.GA / l, sec.GJ / l, sec.EIy / l, sec.EIz / l};
   const ParamReader damp = r.sub("damping");

@@ -13,6 +13,7 @@ const std::vector<ParamSpec>& section_params() {
       param("density", PType::Number, "pipe: density of the wall material").u("kg/m^3").gt(0),
       param("contents_density", PType::Number, "pipe: density of the contents (0: empty)").u("kg/m^3").ge(0).def(0.0),
       param("yield_stress", PType::Number, "pipe: yield stress (utilisation output)").u("Pa").gt(0),
+      param("contents_pressure_factor", PType::Number, "pipe: inner pressure as a fraction of the water pressure outside (0: atmospheric, 1: equal), for the stresses").ge(0).def(0.0),
       param("mass_per_length", PType::Number, "direct: mass per length including contents").u("kg/m").gt(0),
       param("diameter", PType::Number, "direct: hydrodynamic and buoyancy diameter").u("m").gt(0),
       param("EA", PType::Number, "direct: axial stiffness").u("N").gt(0),
@@ -62,6 +63,9 @@ LineSection read_section(const ParamReader& s) {
     c.second_moment = I;
     c.outer_radius = D / 2;
     c.yield_stress = s.has("yield_stress") ? s.number("yield_stress") : 0.0;
+    c.inner_diameter = Di;
+    c.wall = t;
+    c.contents_pressure_factor = s.number("contents_pressure_factor");
   } else {
     if (!need({"mass_per_length", "diameter", "EA"})) return c;
     c.mass_per_length = s.number("mass_per_length");

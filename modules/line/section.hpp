@@ -12,6 +12,8 @@ struct LineSection {
   double polar_radius2 = 0;     // axial moment of inertia per mass [m^2]
   bool pipe = false;            // stresses available (geometry given)
   double steel_area = 0, second_moment = 0, outer_radius = 0, yield_stress = 0;
+  double inner_diameter = 0, wall = 0;
+  double contents_pressure_factor = 0;  // inner pressure / outer water pressure (1: the seed's filled pipe)
 
   double outer_area() const { return 0.25 * M_PI * diameter * diameter; }
 };
