@@ -154,7 +154,7 @@ void register_morison(Registry& reg) {
               param("ca_normal", PType::Number, "added-mass coefficient across the axis").ge(0).def(1.0),
               param("ca_tangential", PType::Number, "added-mass coefficient along the axis").ge(0).def(0.0),
               param("buoyancy", PType::Bool, "buoyancy of the wet part").def(true),
-              param("segments", PType::Integer, "integration segments along the axis").ge(1).def(10)};
+              param("segments", PType::Integer, "integration segments along the axis").ge(1).le(10000).def(10)};
   t.outputs = Morison::outputs();
   t.build = build;
   reg.add(std::move(t));

@@ -233,3 +233,11 @@ TEST(Lines, PipeStressFromWallTensionBendingAndPressure) {
   const double vm = std::sqrt(sa * sa + sh * sh - sa * sh);
   EXPECT_NEAR(test::channel_value(sys, "pipe.von_mises", 0, y)[0], vm, 1e-5 * vm);
 }
+
+TEST(Lines, AbsurdSizesAreRefusedNotAllocated) {
+  // A typo of a few zeros must be an error, not a billion bodies.
+  const std::string e = test::compile_errors(R"({ "assemblies": [
+    { "name": "a", "type": "line", "elements": 1000000000, "from": [0, 0, 0], "to": [1, 0, 0],
+      "section": { "mass_per_length": 1, "diameter": 0.1, "EA": 1e6 } } ] })");
+  EXPECT_NE(e.find("/assemblies/0/elements: value out of range"), std::string::npos) << e;
+}

@@ -314,7 +314,7 @@ void register_line(Registry& reg) {
   t.summary = "a pipeline, riser, rope or boom as N rigid finite elements joined by 6-DOF spring-damping "
               "elements, with Morison loads, buoyancy and seabed contact on every element";
   t.params = {
-      param("elements", PType::Integer, "number of rigid finite elements N (bodies NAME.0 ... NAME.N-1)").ge(1).req(),
+      param("elements", PType::Integer, "number of rigid finite elements N (bodies NAME.0 ... NAME.N-1)").ge(1).le(100000).req(),
       param("from", PType::Vec3, "initial position of the first end").u("m"),
       param("to", PType::Vec3, "initial position of the last end").u("m"),
       param("path", PType::Vec3List, "initial geometry as a polyline (instead of from/to)").u("m"),

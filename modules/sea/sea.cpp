@@ -78,7 +78,7 @@ const std::vector<ParamSpec>& sea_params() {
           param("tz", PType::Number, "mean zero-upcrossing period (or give tp)").u("s").gt(0),
           param("gamma", PType::Number, "jonswap peak enhancement; default from DNV-RP-C205 (Tp/sqrt(Hs))").ge(1),
           param("table", PType::Any, "spectrum: [[omega, S(omega)], ...], linear between points, zero outside").u("rad/s, m^2 s/rad"),
-          param("components", PType::Integer, "irregular: number of regular components").ge(1).def(200),
+          param("components", PType::Integer, "irregular: number of regular components").ge(1).le(100000).def(200),
           param("seed", PType::Integer, "irregular: random seed of phases, frequencies and directions").ge(0).def(1),
           param("omega_min", PType::Number, "irregular: lowest frequency; default where 0.1 % of the energy lies below").u("rad/s").gt(0),
           param("omega_max", PType::Number, "irregular: highest frequency; default where 0.1 % of the energy lies above").u("rad/s").gt(0),
