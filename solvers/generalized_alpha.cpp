@@ -37,6 +37,14 @@ class GeneralizedAlpha : public Integrator {
                               OutputSink& sink, SolverStats& stats) override {
     setup(sys);
     const long rhs0 = sys.rhs_count();
+    // Joints close to 1e-10 of the model's size (round-off of positions of a
+    // 1000 m line is ~1e-13 of 700 m; an absolute 1e-10 m could never be met).
+    size_ = 1;
+    for (const auto& b : sys.model().bodies)
+      if (b.dynamic()) {
+        const double* s = y.data() + b.state_offset;
+        size_ = std::max(size_, Vec3(s[0], s[1], s[2]).norm());
+      }
     const int nu = nu_, m = m_, n = nu + m;
     // Consistent start: accelerations and multipliers of the index-1 problem.
     std::vector<double> yd(y.size());
@@ -290,7 +298,7 @@ class GeneralizedAlpha : public Integrator {
         residual(sys, y, t1, h, rp_);
         double phi = 0;
         for (int k = 0; k < m_; ++k) phi = std::max(phi, std::abs(rp_[nu_ + k]) * beta_ * h * h);
-        if (phi < 1e-10) return true;
+        if (phi < 1e-10 * size_) return true;
       }
     }
     return false;
@@ -302,6 +310,7 @@ class GeneralizedAlpha : public Integrator {
   }
 
   double dt_, rho_, tol_, am_, af_, gamma_, beta_;
+  double size_ = 1;  // largest body distance from the origin at the start
   const double eps_ = 1e-7;
   int nu_ = 0, m_ = 0;
   long residuals_ = 0;
