@@ -6,7 +6,8 @@
 //   inertia  rho V ((1 + Ca_n) a_n + Ca_t a_t)  on the fluid acceleration,
 //   buoyancy rho g V upwards at the centroid of the wet part,
 // and the added mass rho V (Ca_n (I - t t^T) + Ca_t t t^T), which goes into
-// the mass matrix (AddedMass), not into the forces.
+// the mass matrix (AddedMass), not into the forces (except its centripetal
+// part -Ma w x (w x d) on a rotating body).
 #include <cmath>
 
 #include "engine/model_builder.hpp"
@@ -59,7 +60,12 @@ class Morison : public ForceElement, public MorisonSpec {
       const double at = f.acceleration.dot(tax);
       const Vec3 Fi = rho * V * ((1 + can) * (f.acceleration - at * tax) + cat * at * tax);
       const Vec3 Fb = buoyancy ? Vec3(-rho * V * ctx.gravity_scale * gravity) : Vec3::Zero();
-      const Vec3 F = Fd + Fi + Fb;
+      // The added mass resists the point's whole acceleration; its a + alpha x d
+      // part is in the mass matrix, the centripetal part w x (w x d) is a force.
+      const Vec3 wwd = k.w.cross(k.w.cross(x - k.r));
+      const double wt = wwd.dot(tax);
+      const Vec3 Fc = -rho * V * (can * (wwd - wt * tax) + cat * wt * tax);
+      const Vec3 F = Fd + Fi + Fb + Fc;
       loads.force_at(body, F, x, k.r);
       total += F, drag += Fd, buoy += Fb.norm(), wet_len += len;
     }

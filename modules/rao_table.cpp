@@ -103,6 +103,12 @@ struct RaoTableBuilder {
     RaoTable t;
     t.conv_ = c;
     const double deg = M_PI / 180;
+    // Exports often repeat 0 deg as 360 deg: drop the repeat where 0 exists.
+    bool has_zero = false;
+    for (const auto& r : rows) has_zero |= std::abs(r.h) < 1e-9;
+    if (has_zero)
+      rows.erase(std::remove_if(rows.begin(), rows.end(), [](const Row& r) { return std::abs(r.h - 360.0) < 1e-9; }),
+                 rows.end());
     for (auto& r : rows) {
       if (c.frequency == 1) r.f *= 2 * M_PI;
       else if (c.frequency == 2) r.f = r.f > 0 ? 2 * M_PI / r.f : -1;

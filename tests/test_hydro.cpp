@@ -307,3 +307,21 @@ TEST(Wind, DragOnAProjectedArea) {
   System ps(*p);
   EXPECT_NEAR(test::channel_value(ps, "w.speed", 0, ps.initial_state())[0], 20 * std::pow(4.0, 1.0 / 7), 1e-12);
 }
+
+TEST(Morison, CentripetalAddedMassForceOnARotatingBody) {
+  // A cylinder along y at x = 3 m on a body spinning at 0.5 rad/s about z in
+  // still water (no gravity, no drag): the added mass resists the centripetal
+  // acceleration of its points, F = rho V Ca w^2 (3, 0, 0) (the axial part
+  // has Ca_t = 0); with no angular acceleration nothing else acts.
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, 0], "environment": { "water": { "depth": 100 } },
+    "bodies": [ { "name": "b", "type": "rigid", "mass": 100, "inertia": [10, 10, 10], "position": [0, 0, -10],
+                  "angular_velocity": [0, 0, 0.5] } ],
+    "forces": [ { "name": "c", "type": "morison", "body": "b", "from": [3, -1, 0], "to": [3, 1, 0], "diameter": 0.5,
+                  "cd_normal": 0, "ca_normal": 1, "segments": 4 } ] })");
+  System sys(*m);
+  const auto F = test::channel_value(sys, "c.force", 0, sys.initial_state());
+  const double V = M_PI * 0.25 * 0.25 * 2;
+  EXPECT_NEAR(F[0], kRho * V * 0.25 * 3, 1e-9);
+  EXPECT_NEAR(F[1], 0, 1e-9);
+  EXPECT_NEAR(F[2], 0, 1e-9);
+}

@@ -241,3 +241,16 @@ TEST(Lines, AbsurdSizesAreRefusedNotAllocated) {
       "section": { "mass_per_length": 1, "diameter": 0.1, "EA": 1e6 } } ] })");
   EXPECT_NE(e.find("/assemblies/0/elements: value out of range"), std::string::npos) << e;
 }
+
+TEST(Lines, ImpossibleCatenaryStartsAreErrors) {
+  // 1500 m from the seabed at 600 m depth to a point 700 m away: more line
+  // than span plus drop; and a hanging catenary that would cut the seabed.
+  const std::string e = test::compile_errors(R"({ "environment": { "water": { "depth": 600 }, "seabed": { "stiffness": 1e5 } },
+    "assemblies": [
+      { "name": "a", "type": "line", "elements": 10, "from": [0, 0, -600], "to": [700, 0, 0], "shape": "catenary",
+        "length": 1500, "seabed_contact": true, "section": { "mass_per_length": 10, "diameter": 0.1, "EA": 1e8 } },
+      { "name": "b", "type": "line", "elements": 10, "from": [0, 0, -500], "to": [100, 0, -500], "shape": "catenary",
+        "length": 400, "seabed_contact": true, "section": { "mass_per_length": 10, "diameter": 0.1, "EA": 1e8 } } ] })");
+  EXPECT_NE(e.find("/assemblies/0/shape: no catenary start exists"), std::string::npos) << e;
+  EXPECT_NE(e.find("/assemblies/1/shape: no catenary start exists"), std::string::npos) << e;
+}

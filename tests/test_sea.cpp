@@ -322,3 +322,9 @@ TEST(Rao, MissingConventionsAreErrors) {
   const std::string f = test::compile_errors(R"({ "motions": { "ship": { "type": "rao", "rao": "nowhere.json" } } })");
   EXPECT_NE(f.find("cannot open RAO table"), std::string::npos) << f;
 }
+
+TEST(Rao, ARepeated360DegreeColumnIsAccepted) {
+  const double w = 2 * M_PI / 10, lag = 30 * M_PI / 180;
+  auto m = rao_scene("tests/data/rao_heave_360.json", 0, 0);
+  EXPECT_NEAR(m->motion_by_name.at("ship")->pose(1.0).offset.z(), 0.8 * std::cos(w - lag), 1e-12);
+}

@@ -44,6 +44,7 @@ std::vector<Vec3> catenary_nodes(const Vec3& first, const Vec3& last, double L, 
         return (L - s) + aa * std::asinh(s / aa) - X;
       };
       if (f(a_max) >= 0) {  // long enough to reach the bed with zero slope
+        if (L - h >= X) return {};  // slack: more line than span plus drop
         a = bisect(f, 1e-9 * L, a_max);
         touchdown = true;
       }
@@ -69,6 +70,7 @@ std::vector<Vec3> catenary_nodes(const Vec3& first, const Vec3& last, double L, 
   for (int k = 0; k <= N; ++k) {
     const double s = L * k / N;
     nodes[flip ? N - k : k] = point(s);
+    if (std::isfinite(z_bed) && nodes[flip ? N - k : k].z() < z_bed - 1e-6 * L) return {};  // through the bed
   }
   return nodes;
 }

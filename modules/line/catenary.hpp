@@ -11,7 +11,9 @@ namespace offdyn {
 
 // Positions of the N + 1 nodes at arc lengths k L / N from `first` to `last`.
 // z_bed: the seabed height (-infinity: none). A line shorter than the chord
-// is laid straight.
+// is laid straight. Empty when no such catenary exists: a line lying on the
+// bed that is longer than the horizontal span plus the drop, or a hanging
+// catenary that would pass below the seabed.
 std::vector<Vec3> catenary_nodes(const Vec3& first, const Vec3& last, double L, int N, double z_bed);
 
 }  // namespace offdyn

@@ -24,7 +24,7 @@ class Line : public ForceElement {
   double K[6] = {}, C[6] = {};  // SDE stiffness / damping: x (axial), y, z (shear), rx (torsion), ry, rz
   LineSection sec;
   bool seabed = false;
-  double z_bed = -INFINITY;
+  double z_bed = -INFINITY;  // the height at which the axis touches (seabed plus seabed_offset)
 
   double rho_g = 0, water_level = 0;  // hydrostatic pressure below the still water level
 
@@ -213,7 +213,13 @@ void build(const ParamReader& r, ModelBuilder& b) {
   if (shape == "catenary") {
     if (r.has("path")) r.error("shape", "a catenary is set by 'from' and 'to', not a path");
     nodes = catenary_nodes(path.front(), path.back(), L, N,
-                           r.flag("seabed_contact") && std::isfinite(env.water_depth) ? env.seabed_z() : -INFINITY);
+                           r.flag("seabed_contact") && std::isfinite(env.water_depth)
+                               ? env.seabed_z() + r.number("seabed_offset") : -INFINITY);
+    if (nodes.empty()) {
+      r.error("shape", "no catenary start exists for these ends and length", "\"catenary\"",
+              "a line no longer than its horizontal span plus drop that does not pass below the seabed; or a 'path'");
+      return;
+    }
   } else {
     nodes = resample(path, N);
   }
@@ -221,7 +227,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
   // on the kink of the contact law (where a Newton step would see no stiffness).
   if (r.flag("seabed_contact") && std::isfinite(env.water_depth) && env.seabed.stiffness > 0) {
     const double g = b.model().gravity.norm();
-    const double w = (sec.mass_per_length - env.water_density * sec.outer_area()) * g;
+    const double w = (sec.mass_per_length - (r.flag("buoyancy") ? env.water_density * sec.outer_area() : 0.0)) * g;
     const double zc = env.seabed_z() + r.number("seabed_offset");
     if (w > 0)
       for (Vec3& x : nodes)
@@ -245,7 +251,8 @@ void build(const ParamReader& r, ModelBuilder& b) {
   for (int q = 0; q < 6; ++q) {
     line->K[q] = k[q];
     if (damp.has("time_constant")) line->C[q] = damp.number("time_constant") * k[q];
-    else if (damp.has("ratio")) line->C[q] = 2 * damp.number("ratio") * std::sqrt(k[q] * (q < 3 ? 0.5 * m : q == 3 ? Ip : It));
+    // Two equal elements on one SDE: the reduced mass (inertia) is half of one.
+    else if (damp.has("ratio")) line->C[q] = 2 * damp.number("ratio") * std::sqrt(k[q] * 0.5 * (q < 3 ? m : q == 3 ? Ip : It));
   }
   (void)EI;
   for (int i = 0; i < N; ++i) {
@@ -271,7 +278,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
   if (seabed && !std::isfinite(env.water_depth))
     r.error("seabed_contact", "seabed contact needs a finite water depth", "true", "environment.water.depth");
   line->seabed = seabed;
-  line->z_bed = seabed ? env.seabed_z() : -INFINITY;
+  line->z_bed = seabed ? env.seabed_z() + r.number("seabed_offset") : -INFINITY;
   for (int i = 0; i < N; ++i) {
     const int e = line->elems[i];
     MorisonSpec ms;

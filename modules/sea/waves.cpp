@@ -7,6 +7,7 @@
 namespace offdyn {
 
 double wavenumber(double omega, double depth, double g) {
+  if (omega <= 0) return 0;
   const double k0 = omega * omega / g;  // deep water
   if (!std::isfinite(depth) || k0 * depth > 20) return k0;
   // Newton on f(k) = k tanh(k d) - k0 from the shallow-water or deep guess.
