@@ -7,22 +7,11 @@
 
 #include <sstream>
 
-#include "cli/setup.hpp"
-#include "engine/scene.hpp"
-#include "engine/system.hpp"
+#include "bench/rhs_timing.hpp"
 
 using namespace offdyn;
 
 namespace {
-
-const Registry& registry() {
-  static const Registry r = [] {
-    Registry reg;
-    register_builtin_types(reg);
-    return reg;
-  }();
-  return r;
-}
 
 std::string line(int n, bool sea) {
   std::ostringstream s;
@@ -37,23 +26,7 @@ std::string line(int n, bool sea) {
 
 void BM_LineRhs(benchmark::State& state, bool sea) {
   const int n = int(state.range(0));
-  Diagnostics diag;
-  auto model = compile_scene(json::parse(line(n, sea)), registry(), diag, ".");
-  if (!model) {
-    state.SkipWithError(diag.format("bench", SourceMap()).c_str());
-    return;
-  }
-  System sys(*model);
-  auto y = sys.initial_state();
-  std::vector<double> yd(y.size());
-  double t = 0;
-  for (auto _ : state) {
-    sys.rhs(t, y.data(), yd.data());
-    benchmark::DoNotOptimize(yd.data());
-    t += 1e-6;
-  }
-  state.counters["s_per_element"] = benchmark::Counter(
-      double(state.iterations()) * n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  bench::time_rhs(state, line(n, sea), n, "s_per_element");
 }
 
 BENCHMARK_CAPTURE(BM_LineRhs, sea, true)->Arg(100)->Arg(200)->Arg(500)->Arg(1000)->Arg(2000);

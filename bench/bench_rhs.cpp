@@ -6,22 +6,11 @@
 
 #include <sstream>
 
-#include "cli/setup.hpp"
-#include "engine/scene.hpp"
-#include "engine/system.hpp"
+#include "bench/rhs_timing.hpp"
 
 using namespace offdyn;
 
 namespace {
-
-const Registry& registry() {
-  static const Registry r = [] {
-    Registry reg;
-    register_builtin_types(reg);
-    return reg;
-  }();
-  return r;
-}
 
 // N bodies on a line along x, 1 m apart; `element(i)` joins body i-1 (or ground) to body i.
 std::string chain(int n, const std::string& body_type, const std::string& element,
@@ -48,23 +37,7 @@ std::string chain(int n, const std::string& body_type, const std::string& elemen
 }
 
 void run_rhs(benchmark::State& state, const std::string& scene, int n) {
-  Diagnostics diag;
-  auto model = compile_scene(json::parse(scene), registry(), diag, ".");
-  if (!model) {
-    state.SkipWithError(diag.format("bench", SourceMap()).c_str());
-    return;
-  }
-  System sys(*model);
-  auto y = sys.initial_state();
-  std::vector<double> yd(y.size());
-  double t = 0;
-  for (auto _ : state) {
-    sys.rhs(t, y.data(), yd.data());
-    benchmark::DoNotOptimize(yd.data());
-    t += 1e-6;
-  }
-  state.counters["s_per_item"] = benchmark::Counter(
-      double(state.iterations()) * n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  bench::time_rhs(state, scene, n, "s_per_item");
 }
 
 const std::map<std::string, std::string>& elements() {

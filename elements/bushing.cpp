@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "elements/elements.hpp"
+#include "elements/sde.hpp"
 #include "engine/model_builder.hpp"
 
 namespace offdyn {
@@ -21,26 +22,16 @@ class Bushing : public ForceElement {
   double k[6] = {}, c[6] = {}, gap[6] = {};
 
   void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
-    const BodyKin& b1 = ctx.body(p1.body);
-    const BodyKin& b2 = ctx.body(p2.body);
-    const Vec3 x1 = ctx.position(p1), x2 = ctx.position(p2);
-    const Mat3 R1t = b1.R.transpose();
-    const Vec3 d = R1t * (x2 - x1);
-    const Vec3 w1 = R1t * b1.w;
-    const Vec3 ddot = R1t * (ctx.velocity(p2) - ctx.velocity(p1)) - w1.cross(d);
-    const Quat q1(b1.R), q2(b2.R);
-    const Vec3 theta = rotation_vector(q1.conjugate() * q2 * rel0.conjugate());
-    const Vec3 wrel = R1t * (b2.w - b1.w);
+    const SdeMeasure s = sde_measure(ctx, p1, p2, rel0);
+    const Vec3 &d = s.d, &ddot = s.ddot, &theta = s.theta, &wrel = s.wrel;
     Vec3 F, M;  // on body2, body1 axes
     for (int i = 0; i < 3; ++i) {
       const double u = dead_band(d[i], gap[i]), a = dead_band(theta[i], gap[3 + i]);
       F[i] = -k[i] * u - (u != 0 || gap[i] == 0 ? c[i] * ddot[i] : 0.0);
       M[i] = -k[3 + i] * a - (a != 0 || gap[3 + i] == 0 ? c[3 + i] * wrel[i] : 0.0);
     }
-    const Vec3 Fw = b1.R * F, Mw = b1.R * M;
-    apply_pair(ctx, loads, p2, Fw, x2, p1, x1);
-    loads.moment(p2.body, Mw);
-    loads.moment(p1.body, -Mw);
+    Vec3 Fw, Mw;
+    apply_sde(ctx, loads, p1, p2, s, F, M, Fw, Mw);
     for (int i = 0; i < 3; ++i) {
       out[i] = Fw[i];
       out[3 + i] = Mw[i];

@@ -39,6 +39,18 @@ class Morison : public ForceElement, public MorisonSpec {
     return len > 0;
   }
 
+  // Calls wet(len, x, eta) for the wet part of each segment of the axis
+  // from A to B (world), the same way for the loads and the added mass.
+  template <class Wet>
+  void each_wet_segment(const Vec3& A, const Vec3& B, double t, Wet&& wet) const {
+    for (int s = 0; s < segments; ++s) {
+      const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
+      double len, eta;
+      Vec3 x;
+      if (wet_part(a, b, t, len, x, eta)) wet(len, x, eta);
+    }
+  }
+
   void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
     const BodyKin& k = ctx.body(body);
     const Vec3 A = k.r + k.R * from, B = k.r + k.R * to;
@@ -46,11 +58,7 @@ class Morison : public ForceElement, public MorisonSpec {
     const double rho = env->water_density;
     Vec3 total = Vec3::Zero(), drag = Vec3::Zero();
     double buoy = 0, wet_len = 0;
-    for (int s = 0; s < segments; ++s) {
-      const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
-      double len, eta;
-      Vec3 x;
-      if (!wet_part(a, b, ctx.t, len, x, eta)) continue;
+    each_wet_segment(A, B, ctx.t, [&](double len, const Vec3& x, double eta) {
       const FluidSample f = env->water_at(x, ctx.t, eta);  // the clip's surface, not re-evaluated
       const double V = area * len;
       const Vec3 u = f.velocity - ctx.velocity_at(body, x);
@@ -68,7 +76,7 @@ class Morison : public ForceElement, public MorisonSpec {
       const Vec3 F = Fd + Fi + Fb + Fc;
       loads.force_at(body, F, x, k.r);
       total += F, drag += Fd, buoy += Fb.norm(), wet_len += len;
-    }
+    });
     for (int i = 0; i < 3; ++i) out[i] = total[i], out[3 + i] = drag[i];
     out[6] = buoy;
     out[7] = wet_len;
@@ -84,14 +92,10 @@ class Morison : public ForceElement, public MorisonSpec {
     const Vec3 A = k.r + k.R * from, B = k.r + k.R * to;
     const Vec3 tax = (B - A).normalized();
     double L0 = 0, L1 = 0, L2 = 0;  // sums of l, l s, l s^2 (s along the axis from A)
-    for (int s = 0; s < segments; ++s) {
-      const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
-      double len, eta;
-      Vec3 x;
-      if (!wet_part(a, b, ctx.t, len, x, eta)) continue;
+    each_wet_segment(A, B, ctx.t, [&](double len, const Vec3& x, double) {
       const double si = (x - A).dot(tax);
       L0 += len, L1 += len * si, L2 += len * si * si;
-    }
+    });
     if (L0 <= 0) return;
     const double c = env->water_density * area;
     const Mat3 P = tax * tax.transpose(), Q = c * (can * (Mat3::Identity() - P) + cat * P);

@@ -154,8 +154,7 @@ TEST(V11_FloatingBox, StaticStageFindsTheDraft) {
   ASSERT_EQ(m->stages.size(), 2u);
   System sys(*m);
   auto y = sys.initial_state();
-  double t = 0;
-  const StaticResult res = m->stages[0].static_solver->solve(sys, y, t);
+  const StaticResult res = test::solve_static(*m, sys, y);
   ASSERT_TRUE(res.ok) << res.message;
   EXPECT_NEAR(y[2], 0.5, 1e-6);  // tolerance 1e-6 of the weight on a spring rho g A
 }

@@ -12,13 +12,7 @@ using namespace offdyn;
 
 namespace {
 
-StaticResult solve_static(const Model& m, System& sys, std::vector<double>& y) {
-  double t = 0;
-  for (const auto& st : m.stages)
-    if (st.static_solver) return st.static_solver->solve(sys, y, t);
-  ADD_FAILURE() << "no static stage";
-  return {};
-}
+using test::solve_static;
 
 // Force on the line at its last end from the support (world), after statics.
 Vec3 end_reaction(const std::string& scene, const std::string& end = "pipe.end_last") {

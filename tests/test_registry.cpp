@@ -23,7 +23,9 @@ TEST(Registry, EveryTypeAndParameterIsDocumented) {
       EXPECT_FALSE(t->summary.empty()) << t->name;
       EXPECT_TRUE(c == Category::Solver ? bool(t->make_solver) || bool(t->make_static) : bool(t->build)) << t->name;
       for (const auto& p : t->params) EXPECT_FALSE(p.doc.empty()) << t->name << "." << p.name;
-      if (c == Category::Force) EXPECT_FALSE(t->outputs.empty()) << t->name << " has no documented outputs";
+      if (c == Category::Force) {
+        EXPECT_FALSE(t->outputs.empty()) << t->name << " has no documented outputs";
+      }
     }
 }
 

@@ -13,13 +13,7 @@ using namespace offdyn;
 
 namespace {
 
-StaticResult solve_static(const Model& m, System& sys, std::vector<double>& y) {
-  double t = 0;
-  for (const auto& st : m.stages)
-    if (st.static_solver) return st.static_solver->solve(sys, y, t);
-  ADD_FAILURE() << "no static stage";
-  return {};
-}
+using test::solve_static;
 
 // Cantilever along x, L = 10 m, EI = 1e6 N m^2, 100 kg/m, clamped at x = 0,
 // in the seed's rigid finite element layout: N spring-damping elements at the
@@ -174,7 +168,9 @@ TEST(V5_Cantilever, TipDeflectionConvergesAsOneOverNSquared) {
     // shear; shear springs (GA = 1e10 N) add 3e-6, the static tolerance
     // (1e-6 of P, against springs of 1e10 N/m) and geometric stiffening less.
     EXPECT_NEAR(err, 1.0 / (4 * N * N), 2e-5);
-    if (prev_err > 0) EXPECT_NEAR(prev_err / err, 4.0, 0.1);
+    if (prev_err > 0) {
+      EXPECT_NEAR(prev_err / err, 4.0, 0.1);
+    }
     prev_err = err;
   }
 }

@@ -58,6 +58,14 @@ RunOutcome integrate(const Model& m, double dt_out) {
   return out;
 }
 
+StaticResult solve_static(const Model& m, System& sys, std::vector<double>& y) {
+  double t = 0;
+  for (const auto& st : m.stages)
+    if (st.static_solver) return st.static_solver->solve(sys, y, t);
+  ADD_FAILURE() << "no static stage";
+  return {};
+}
+
 std::vector<double> channel_value(System& sys, const std::string& name, double t,
                                   const std::vector<double>& y) {
   const Channel* c = sys.model().find_channel(name);

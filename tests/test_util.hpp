@@ -40,6 +40,9 @@ struct RunOutcome {
 // Runs the model's first dynamic stage from its initial state.
 RunOutcome integrate(const Model& m, double dt_out);
 
+// Runs the model's first static stage from y (in place); fails the test if there is none.
+StaticResult solve_static(const Model& m, System& sys, std::vector<double>& y);
+
 // Value of an element channel (by full name) after evaluating f at (t, y).
 std::vector<double> channel_value(System& sys, const std::string& name, double t,
                                   const std::vector<double>& y);

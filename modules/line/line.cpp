@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "elements/joint.hpp"
+#include "elements/sde.hpp"
 #include "engine/model_builder.hpp"
 #include "modules/line/catenary.hpp"
 #include "modules/line/section.hpp"
@@ -61,28 +62,20 @@ class Line : public ForceElement {
     Vec3 td_x = Vec3::Zero();
     for (int k = 0; k < n; ++k) {
       const int i = elems[k], j = elems[k + 1];
-      const BodyKin &a = ctx.body(i), &b = ctx.body(j);
       const PointRef pa{i, Vec3(0.5 * l, 0, 0)}, pb{j, Vec3(-0.5 * l, 0, 0)};
-      const Vec3 xa = ctx.position(pa), xb = ctx.position(pb);
-      const Mat3 Rt = a.R.transpose();
-      const Vec3 d = Rt * (xb - xa);
-      const Vec3 dd = Rt * (ctx.velocity(pb) - ctx.velocity(pa)) - (Rt * a.w).cross(d);
-      const Vec3 th = rotation_vector(Quat(a.R).conjugate() * Quat(b.R));
-      const Vec3 wr = Rt * (b.w - a.w);
+      const SdeMeasure m = sde_measure(ctx, pa, pb, Quat::Identity());  // unstressed when straight
       Vec3 F, M;  // on element j, element i's axes
       for (int q = 0; q < 3; ++q) {
-        F[q] = -K[q] * d[q] - C[q] * dd[q];
-        M[q] = -K[3 + q] * th[q] - C[3 + q] * wr[q];
+        F[q] = -K[q] * m.d[q] - C[q] * m.ddot[q];
+        M[q] = -K[3 + q] * m.theta[q] - C[3 + q] * m.wrel[q];
       }
-      const Vec3 Fw = a.R * F, Mw = a.R * M;
-      apply_pair(ctx, loads, pb, Fw, xb, pa, xa);
-      loads.moment(j, Mw);
-      loads.moment(i, -Mw);
+      Vec3 Fw, Mw;
+      apply_sde(ctx, loads, pa, pb, m, F, M, Fw, Mw);
       tension[k] = -F.x();
       bending[k] = std::hypot(M.y(), M.z());
-      curvature[k] = std::hypot(th.y(), th.z()) / l;
+      curvature[k] = std::hypot(m.theta.y(), m.theta.z()) / l;
       torque[k] = -M.x();
-      const Vec3 node = 0.5 * (xa + xb);
+      const Vec3 node = 0.5 * (m.x1 + m.x2);
       vm[k] = sec.pipe ? von_mises(tension[k], bending[k], torque[k], node.z()) : 0.0;
       if (seabed && node.z() <= z_bed) td_s = (k + 1) * l, td_x = node;
     }

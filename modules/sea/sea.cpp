@@ -10,19 +10,28 @@
 
 namespace offdyn {
 
+namespace {
+
+// Linear between the rows of a table sorted by x; outside it the end values
+// (hold_ends) or zero.
+double piecewise_linear(const std::vector<std::pair<double, double>>& t, double x, bool hold_ends) {
+  if (t.empty()) return 0;
+  if (x <= t.front().first) return hold_ends || x == t.front().first ? t.front().second : 0.0;
+  if (x >= t.back().first) return hold_ends || x == t.back().first ? t.back().second : 0.0;
+  const auto it = std::lower_bound(t.begin(), t.end(), x, [](const auto& p, double v) { return p.first < v; });
+  const auto& [x1, y1] = *it;
+  const auto& [x0, y0] = *(it - 1);
+  return y0 + (y1 - y0) * (x - x0) / (x1 - x0);
+}
+
+}  // namespace
+
 double CurrentProfile::speed(double zeta, double depth) const {
   if (power_law) {
     const double h = std::clamp((zeta + depth) / depth, 0.0, 1.0);
     return power_speed * std::pow(h, power_exponent);
   }
-  if (points.empty()) return 0;
-  if (zeta <= points.front().first) return points.front().second;
-  if (zeta >= points.back().first) return points.back().second;
-  const auto it = std::lower_bound(points.begin(), points.end(), zeta,
-                                   [](const auto& p, double z) { return p.first < z; });
-  const auto& [z1, u1] = *it;
-  const auto& [z0, u0] = *(it - 1);
-  return u0 + (u1 - u0) * (zeta - z0) / (z1 - z0);
+  return piecewise_linear(points, zeta, true);
 }
 
 double Sea::elevation(double x, double y, double t) const { return waves.empty() ? 0.0 : waves.elevation(x, y, t); }
@@ -124,15 +133,6 @@ std::vector<std::pair<double, double>> pairs(const ParamReader& r, const std::st
   return out;
 }
 
-double interpolate(const std::vector<std::pair<double, double>>& t, double x) {
-  if (t.empty() || x < t.front().first || x > t.back().first) return 0;
-  const auto it = std::lower_bound(t.begin(), t.end(), x, [](const auto& p, double v) { return p.first < v; });
-  if (it == t.begin()) return it->second;
-  const auto& [x1, y1] = *it;
-  const auto& [x0, y0] = *(it - 1);
-  return y0 + (y1 - y0) * (x - x0) / (x1 - x0);
-}
-
 void build_current(const ParamReader& c, Sea& sea) {
   const int given = c.has("speed") + c.has("profile") + c.has("power_law");
   if (given > 1) c.error("", "give one of speed, profile and power_law", "", "one current description");
@@ -172,7 +172,7 @@ void build_waves(const ParamReader& w, Sea& sea, double g) {
       auto table = pairs(w, "table");
       if (table.empty()) return;
       lo = table.front().first, hi = table.back().first;
-      S = [table](double om) { return interpolate(table, om); };
+      S = [table](double om) { return piecewise_linear(table, om, false); };
     } else {
       if (!need("hs", "the significant wave height [m]")) return;
       if (w.has("tp") == w.has("tz")) {
