@@ -124,6 +124,10 @@ int compare_solvers(const json& scene, const Registry& reg, const std::filesyste
     const auto t0 = std::chrono::steady_clock::now();
     double t = 0;
     for (const auto& st : model->stages) {
+      if (const std::string e = sys.begin_stage(st, t, y.data()); !e.empty()) {
+        rec.ok = false, rec.message = e;
+        break;
+      }
       if (st.static_solver) {  // statics first, as in a run: every solver starts from the equilibrium
         const StaticResult sr = st.static_solver->solve(sys, y, t);
         if (!sr.ok) {

@@ -21,6 +21,10 @@ class Constraint {
   virtual ~Constraint() = default;
   virtual int rows() const = 0;
   virtual void evaluate(const EvalContext& ctx, ConstraintRow* rows) const = 0;
+  // A constraint that lets go at a time of its own (a pay-out guide releasing
+  // an element) returns false from then on; its rows are then switched off
+  // (ConstraintSolver::evaluate) and its multipliers are zero.
+  virtual bool enabled(const EvalContext& /*ctx*/) const { return true; }
   // Output channels, written by outputs() from the multipliers of this constraint.
   virtual std::vector<ChannelSpec> channels() const;
   // Default: reaction (force on body2, world), reaction_local (body1 axes) and

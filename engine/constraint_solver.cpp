@@ -12,6 +12,10 @@ ConstraintSolver::ConstraintSolver(const Model& model) : model_(model) {
     if (bodies[b].dynamic()) uoff_[b] = nu_, nu_ += bodies[b].kind == BodyKind::Rigid ? 6 : 3;
   for (const auto& c : model.constraints) row_offset_.push_back(m_), m_ += c->rows();
   rows_.resize(m_);
+  enabled_.assign(model.constraints.size(), 1);
+  row_on_.assign(m_, 1);
+  offset0_.assign(m_, 0.0);
+  offset_.assign(m_, 0.0);
   R_.assign(bodies.size(), Mat3::Identity());
   per_body_.resize(bodies.size());
   if (m_ == 0) return;
@@ -56,7 +60,14 @@ void ConstraintSolver::evaluate(const EvalContext& ctx) {
   for (std::size_t k = 0; k < model_.constraints.size(); ++k) {
     const Constraint& c = *model_.constraints[k];
     ConstraintRow* rows = rows_.data() + row_offset_[k];
+    const bool on = enabled_[k] && c.enabled(ctx);
+    for (int r = 0; r < c.rows(); ++r) row_on_[row_offset_[k] + r] = on;
+    if (!on) {
+      for (int r = 0; r < c.rows(); ++r) rows[r] = ConstraintRow{};
+      continue;
+    }
     c.evaluate(ctx, rows);
+    for (int r = 0; r < c.rows(); ++r) rows[r].phi -= offset_[row_offset_[k] + r];
     // A kinematic body's velocity and acceleration are known: move them to the right-hand side.
     for (int side = 0; side < 2; ++side) {
       const int b = side == 0 ? c.body1 : c.body2;
@@ -130,10 +141,12 @@ bool ConstraintSolver::factorize() {
   // least-norm multipliers and changes the accelerations by ~1e-12.
   double scale = 0;
   for (int i = 0; i < m_; ++i) scale = std::max(scale, Sd_.size() ? Sd_(i, i) : Ss_.valuePtr()[diag_index_[i]]);
-  const double eps = 1e-12 * (scale > 0 ? scale : 1.0);
+  if (!(scale > 0)) scale = 1.0;
+  const double eps = 1e-12 * scale;
   for (int i = 0; i < m_; ++i) {
-    if (Sd_.size()) Sd_(i, i) += eps;
-    else Ss_.valuePtr()[diag_index_[i]] += eps;
+    const double d = row_on_[i] ? eps : scale;  // a disabled row: lambda_i = 0 with S well conditioned
+    if (Sd_.size()) Sd_(i, i) += d;
+    else Ss_.valuePtr()[diag_index_[i]] += d;
   }
   if (Sd_.size()) {
     llt_.compute(Sd_.selfadjointView<Eigen::Lower>());
@@ -231,6 +244,19 @@ bool ConstraintSolver::correction(const double* r, double* du) {
   apply_GT(mu_, du);
   for (int i = 0; i < nu_; ++i) du[i] = -du[i];
   return true;
+}
+
+void ConstraintSolver::capture_offsets(const std::vector<int>& constraints) {
+  for (int c : constraints)
+    for (int r = 0; r < model_.constraints[c]->rows(); ++r) {
+      const int row = row_offset_[c] + r;
+      offset0_[row] = rows_[row].phi + offset_[row];
+    }
+}
+
+void ConstraintSolver::scale_offsets(double s) {
+  for (int i = 0; i < m_; ++i) offset_[i] = s * offset0_[i];
+  if (s == 0) std::fill(offset0_.begin(), offset0_.end(), 0.0);
 }
 
 double ConstraintSolver::max_abs_phi() const {

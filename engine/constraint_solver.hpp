@@ -37,6 +37,22 @@ class ConstraintSolver {
   // Phi' = G u + rate for the last evaluation.
   void velocity_residual(const double* u, double* out) const;
 
+  // Switching constraints off and on (a stage's `release` and `engage`, a
+  // guide letting an element go): the rows of a disabled constraint are all
+  // zero, S gets a unit diagonal there, so its multipliers are zero. Solvers
+  // that assemble their own matrices ask row_enabled() and write lambda_k = 0.
+  void set_enabled(int constraint, bool on) { enabled_[constraint] = on; }
+  bool enabled(int constraint) const { return enabled_[constraint]; }
+  bool row_enabled(int row) const { return row_on_[row]; }
+  int constraint_count() const { return int(row_offset_.size()); }
+  int row_offset(int constraint) const { return row_offset_[constraint]; }
+  // Closing a joint in steps (a static stage's `engage`): each row's phi is
+  // reported as phi - offset. capture_offsets takes the current phi of the
+  // listed constraints; scale_offsets(s) makes the offsets s times that
+  // (s = 1 - i/N over the load steps; 0 clears them).
+  void capture_offsets(const std::vector<int>& constraints);
+  void scale_offsets(double s);
+
   const std::vector<ConstraintRow>& row_data() const { return rows_; }
   const Eigen::VectorXd& lambda() const { return lambda_; }
   double max_abs_phi() const;
@@ -65,6 +81,8 @@ class ConstraintSolver {
   std::vector<int> uoff_;                  // velocity offset per body, -1 if not dynamic
   std::vector<int> row_offset_;            // first row of each constraint
   std::vector<ConstraintRow> rows_;
+  std::vector<char> enabled_, row_on_;           // per constraint (stage switch), per row (at the last evaluation)
+  std::vector<double> offset0_, offset_;         // captured phi and the part of it still subtracted
   std::vector<std::vector<Entry>> per_body_;
   std::vector<std::pair<int, int>> pairs_;  // (i, j), i >= j, in assembly order
   std::vector<int> sparse_index_;           // value index in S_ per pair

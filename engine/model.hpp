@@ -35,6 +35,7 @@ struct Stage {
   std::shared_ptr<Integrator> solver;          // dynamic stages
   std::shared_ptr<StaticSolver> static_solver;  // static stages
   std::string pointer;
+  std::vector<int> release, engage;  // constraints switched off / back on at the stage's start
 };
 
 // How the explicit solvers keep joints closed (see docs/scene-format.md).

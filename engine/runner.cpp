@@ -222,6 +222,11 @@ int run_model(const Model& model, const RunOptions& opt) {
   std::string failure;
   const auto wall0 = Clock::now();
   for (const auto& st : model.stages) {
+    if (const std::string e = sys.begin_stage(st, t, y.data()); !e.empty()) {
+      failure = e;
+      code = 3;
+      break;
+    }
     if (st.kind == Stage::Kind::Static) {
       const auto t0 = Clock::now();
       const StaticResult r = st.static_solver->solve(sys, y, t);

@@ -18,7 +18,14 @@ const std::vector<ParamSpec>& analysis_fields() {
       param("load_steps", PType::Integer, "static: gravity ramped over this many steps").ge(1).def(1),
       param("time", PType::Number, "static: motions evaluated at t + time*i/load_steps (staged displacements)").u("s").ge(0).def(0.0),
       param("max_iterations", PType::Integer, "static: Newton iterations per load step").ge(1).def(50),
-      param("relaxation", PType::Bool, "static: dynamic relaxation when Newton stalls").def(true)};
+      param("relaxation", PType::Bool, "static: dynamic relaxation when Newton stalls").def(true),
+      param("gravity_ramp", PType::Bool, "static: ramp gravity over the load steps (false: full gravity "
+            "throughout, for a stage that only moves or engages something)").def(true),
+      param("release", PType::StringList, "joints and drivers switched off from this stage on (their "
+            "reactions are zero)"),
+      param("engage", PType::StringList, "joints and drivers switched back on at this stage; a static "
+            "stage closes them over its load steps (the seed's J-lay procedure), a dynamic stage needs "
+            "them closed")};
   return f;
 }
 
@@ -272,6 +279,34 @@ std::vector<std::filesystem::path> scene_plugins(const json& scene, const std::f
   return out;
 }
 
+namespace {
+
+// The joints or drivers a stage's `release` or `engage` names, by index.
+std::vector<int> constraint_indices(const Model& model, const json& stage, const char* key, const std::string& ptr,
+                                    Diagnostics& diag) {
+  std::vector<int> out;
+  if (!stage.contains(key) || !stage[key].is_array()) return out;  // a wrong kind is reported by the reader
+  std::vector<std::string> names;
+  for (const auto& c : model.constraints) names.push_back(c->name);
+  const json& list = stage[key];
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!list[i].is_string()) continue;
+    const std::string name = list[i].get<std::string>();
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it != names.end()) {
+      out.push_back(int(it - names.begin()));
+      continue;
+    }
+    const std::string g = did_you_mean(name, names);
+    diag.error(ptr + "/" + key + "/" + std::to_string(i), "no joint or driver named '" + name + "'",
+               "\"" + name + "\"", g.empty() ? "the name of a joint, a driver or a line end (NAME.end_first)"
+                                              : "did you mean '" + g + "'?");
+  }
+  return out;
+}
+
+}  // namespace
+
 std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Diagnostics& diag,
                                      const std::filesystem::path& base_dir) {
   auto model = std::make_unique<Model>();
@@ -334,6 +369,8 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
     if (!st.is_object()) continue;
     Stage stage;
     stage.pointer = ptr;
+    stage.release = constraint_indices(*model, st, "release", ptr, diag);
+    stage.engage = constraint_indices(*model, st, "engage", ptr, diag);
     const std::string kind = string_or(st, "type", "dynamic");
     if (kind == "static") {
       const TypeInfo* t = reg.find(Category::Solver, "static");

@@ -1,6 +1,8 @@
 #include "engine/system.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace offdyn {
 
@@ -428,6 +430,36 @@ void System::sample(double t, const double* y, const std::vector<const Channel*>
     }
     for (int j = 0; j < 3; ++j) row[col++] = v[j];
   }
+}
+
+std::string System::begin_stage(const Stage& stage, double t, const double* y) {
+  if (stage.release.empty() && stage.engage.empty()) return {};
+  ConstraintSolver& cs = *constraints_;  // the scene only names existing constraints
+  for (int c : stage.release) cs.set_enabled(c, false);
+  for (int c : stage.engage) cs.set_enabled(c, true);
+  if (stage.engage.empty()) return {};
+  kinematics(t, y);
+  cs.evaluate(EvalContext(t, ws_.kin.data()));
+  if (stage.kind == Stage::Kind::Static) {
+    cs.capture_offsets(stage.engage);
+    return {};
+  }
+  double size = 1;  // joints count as closed within 1e-8 of the model's size
+  for (const auto& b : model_.bodies)
+    if (b.dynamic()) size = std::max(size, Vec3(y[b.state_offset], y[b.state_offset + 1], y[b.state_offset + 2]).norm());
+  for (int c : stage.engage) {
+    double gap = 0;
+    for (int r = 0; r < model_.constraints[c]->rows(); ++r)
+      gap = std::max(gap, std::abs(cs.row_data()[cs.row_offset(c) + r].phi));
+    if (gap > 1e-8 * size) {
+      for (int e : stage.engage) cs.set_enabled(e, false);  // as it was: the run stops here
+      std::ostringstream msg;
+      msg << "stage " << stage.pointer << " engages '" << model_.constraints[c]->name << "', which is open by " << gap
+          << " (m or rad) at t = " << t << " s; engage it in a static stage, which closes it over its load steps";
+      return msg.str();
+    }
+  }
+  return {};
 }
 
 }  // namespace offdyn

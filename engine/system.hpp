@@ -55,6 +55,11 @@ class System {
   int velocity_size() const { return nu_; }
   int velocity_offset(int body) const { return uoff_[body]; }
   ConstraintSolver* constraint_solver() { return constraints_.get(); }
+  // At a stage's start: switches its `release` constraints off and its
+  // `engage` ones on. A static stage closes engaged joints over its load
+  // steps (their present gap is captured as an offset); a dynamic stage needs
+  // them closed. Returns an error message, or an empty string.
+  std::string begin_stage(const Stage& stage, double t, const double* y);
   // Fluid added mass (elements with has_added_mass()): whether there is any,
   // and r += Ma u' in velocity coordinates at the last evaluation.
   bool has_added_mass() const { return !added_elements_.empty(); }

@@ -251,7 +251,8 @@ class GeneralizedAlpha : public Integrator {
       cs->transpose_times(x_.data() + nu_, gt_.data());
       for (int i = 0; i < nu_; ++i) r[i] += gt_[i];
       const double s = 1 / (beta_ * h * h);
-      for (int k = 0; k < m_; ++k) r[nu_ + k] = s * cs->row_data()[k].phi;
+      // A switched-off row (ConstraintSolver::set_enabled, a released guide) reads lambda_k = 0.
+      for (int k = 0; k < m_; ++k) r[nu_ + k] = cs->row_enabled(k) ? s * cs->row_data()[k].phi : x_[nu_ + k];
     }
   }
 
@@ -274,15 +275,26 @@ class GeneralizedAlpha : public Integrator {
         unit_[k] = 0;
         const int col = nu_ + k;
         for (std::size_t j = 0; j < col_rows_[col].size(); ++j) A_.valuePtr()[index_[col][j]] = gt_[col_rows_[col][j]];
+        A_.valuePtr()[value_index(col, col)] = sys.constraint_solver()->row_enabled(k) ? 0.0 : 1.0;
       }
     }
+    factored_rows_ = enabled_rows(sys);
     return lu_.factor(A_);
+  }
+
+  // Rows switched on at the last evaluation: when a guide lets go within a
+  // step, the factored matrix no longer matches and Newton asks for a new one.
+  int enabled_rows(System& sys) const {
+    int on = 0;
+    for (int k = 0; k < m_; ++k) on += sys.constraint_solver()->row_enabled(k);
+    return on;
   }
 
   bool newton(System& sys, const std::vector<double>& y, double t1, double h) {
     const int n = nu_ + m_;
     for (int it = 0; it < 25; ++it) {
       residual(sys, y, t1, h, r_);
+      if (m_ && enabled_rows(sys) != factored_rows_) return false;
       for (int i = 0; i < n; ++i) r_[i] = -r_[i];
       if (!lu_.solve(r_.data())) return false;
       // Converged when the accelerations a_{n+1} = (dq - ...)/(beta h) have settled:
@@ -312,7 +324,7 @@ class GeneralizedAlpha : public Integrator {
   double dt_, rho_, tol_, am_, af_, gamma_, beta_;
   double size_ = 1;  // largest body distance from the origin at the start
   const double eps_ = 1e-7;
-  int nu_ = 0, m_ = 0;
+  int nu_ = 0, m_ = 0, factored_rows_ = 0;
   long residuals_ = 0;
   std::vector<std::vector<int>> groups_, col_rows_, index_;
   Eigen::SparseMatrix<double> A_;

@@ -31,7 +31,7 @@ class Newton : public StaticSolver {
  public:
   double tolerance = 1e-6, time = 0;
   int load_steps = 1, max_iterations = 50;
-  bool relaxation = true;
+  bool relaxation = true, gravity_ramp = true;
 
   StaticResult solve(System& sys, std::vector<double>& y, double& t) override {
     StaticResult res;
@@ -41,7 +41,9 @@ class Newton : public StaticSolver {
     for (int step = 1; step <= load_steps; ++step) {
       const double f = double(step) / load_steps;
       const double ts = t0 + f * time;
-      sys.set_gravity_scale(f);
+      sys.set_gravity_scale(gravity_ramp ? f : 1.0);
+      // Joints the stage engages close over the load steps: phi - (1 - f) phi_0.
+      if (ConstraintSolver* cs = sys.constraint_solver()) cs->scale_offsets(1 - f);
       ++res.load_steps;
       bool ok = newton(sys, y, ts, res);
       if (!ok && relaxation) {
@@ -279,7 +281,9 @@ void register_static_solver(Registry& reg) {
               param("time", PType::Number, "prescribed motions are evaluated at t + time * i / load_steps; "
                     "the next stage starts at t + time").u("s").ge(0).def(0.0),
               param("max_iterations", PType::Integer, "Newton iterations per load step").ge(1).def(50),
-              param("relaxation", PType::Bool, "fall back to dynamic relaxation when Newton stalls").def(true)};
+              param("relaxation", PType::Bool, "fall back to dynamic relaxation when Newton stalls").def(true),
+              param("gravity_ramp", PType::Bool, "ramp gravity over the load steps (false: full gravity throughout)")
+                  .def(true)};
   t.make_static = [](const ParamReader& r) {
     auto s = std::make_shared<Newton>();
     s->tolerance = r.number("tolerance");
@@ -287,6 +291,7 @@ void register_static_solver(Registry& reg) {
     s->time = r.number("time");
     s->max_iterations = r.integer("max_iterations");
     s->relaxation = r.flag("relaxation");
+    s->gravity_ramp = r.flag("gravity_ramp");
     return s;
   };
   reg.add(std::move(t));

@@ -43,6 +43,11 @@ RunOutcome integrate(const Model& m, double dt_out);
 // Runs the model's first static stage from y (in place); fails the test if there is none.
 StaticResult solve_static(const Model& m, System& sys, std::vector<double>& y);
 
+// Runs every stage as `offdyn run` does (release/engage switches, statics,
+// dynamics without output), leaving y and t at the end. Returns the first
+// failure's message, or an empty string.
+std::string run_stages(const Model& m, System& sys, std::vector<double>& y, double& t);
+
 // Value of an element channel (by full name) after evaluating f at (t, y).
 std::vector<double> channel_value(System& sys, const std::string& name, double t,
                                   const std::vector<double>& y);

@@ -5,13 +5,15 @@
 // the straight line (the relative rotation vector of neighbouring elements).
 // Each element carries a Morison cylinder (drag, inertia, added mass,
 // buoyancy of its wet part) and, with seabed_contact, seabed points at its
-// ends. Ends are free or joined (spherical, fixed) to a body.
+// ends. Ends are free or joined (spherical, fixed) to a body, or the last
+// end is paid out through a guide (guide.hpp).
 #include <cmath>
 
 #include "elements/joint.hpp"
 #include "elements/sde.hpp"
 #include "engine/model_builder.hpp"
 #include "modules/line/catenary.hpp"
+#include "modules/line/guide.hpp"
 #include "modules/line/section.hpp"
 #include "modules/modules.hpp"
 
@@ -28,6 +30,15 @@ class Line : public ForceElement {
   double z_bed = -INFINITY;  // the height at which the axis touches (seabed plus seabed_offset)
 
   double rho_g = 0, water_level = 0;  // hydrostatic pressure below the still water level
+  int outboard = 0, stored = 0;       // elements outside the guide at the start, and held in it
+  Payout payout;
+
+  // The element in the guide at time t (the first still held); -1 without a guide.
+  int in_guide(double t) const {
+    if (stored == 0) return -1;
+    const int released = int(std::floor(std::max(payout.at(t).value, 0.0) / l));
+    return outboard + std::min(released, stored - 1);
+  }
 
   int sdes() const { return int(elems.size()) - 1; }
 
@@ -60,6 +71,8 @@ class Line : public ForceElement {
     double* vm = out + 4 * n;
     double td_s = -1;
     Vec3 td_x = Vec3::Zero();
+    const int g = in_guide(ctx.t);
+    Vec3 guide_force = Vec3::Zero();
     for (int k = 0; k < n; ++k) {
       const int i = elems[k], j = elems[k + 1];
       const PointRef pa{i, Vec3(0.5 * l, 0, 0)}, pb{j, Vec3(-0.5 * l, 0, 0)};
@@ -71,6 +84,7 @@ class Line : public ForceElement {
       }
       Vec3 Fw, Mw;
       apply_sde(ctx, loads, pa, pb, m, F, M, Fw, Mw);
+      if (k == g - 1) guide_force = Fw;
       tension[k] = -F.x();
       bending[k] = std::hypot(M.y(), M.z());
       curvature[k] = std::hypot(m.theta.y(), m.theta.z()) / l;
@@ -80,6 +94,15 @@ class Line : public ForceElement {
       if (seabed && node.z() <= z_bed) td_s = (k + 1) * l, td_x = node;
     }
     double* rest = out + 5 * n;
+    // Pay-out: chi, elements outside the guide, and the load of the outboard
+    // pipe on the element in the guide (the SDE just outside S).
+    rest[4] = stored ? payout.at(ctx.t).value : 0.0;
+    rest[5] = g < 0 ? double(elems.size()) : double(g);
+    for (int q = 0; q < 4; ++q) rest[6 + q] = 0;
+    if (g > 0) {
+      for (int q = 0; q < 3; ++q) rest[6 + q] = guide_force[q];
+      rest[9] = tension[g - 1];
+    }
     if (seabed) {  // the end nodes count too
       const Vec3 first = ctx.position({elems.front(), Vec3(-0.5 * l, 0, 0)});
       const Vec3 last = ctx.position({elems.back(), Vec3(0.5 * l, 0, 0)});
@@ -98,7 +121,11 @@ class Line : public ForceElement {
             {"torque", n, "N m", "torsional moment at each joint", true},
             {"von_mises", n, "Pa", "HMH stress at the outer fibre: wall tension, bending, hoop stress of the pressures, torsion (pipe sections; else 0)", true},
             {"touchdown_arc_length", 1, "m", "arc length from the first end of the seabed contact nearest the last end (-1: none)"},
-            {"touchdown_position", 3, "m", "position of that point"}};
+            {"touchdown_position", 3, "m", "position of that point"},
+            {"paid_out", 1, "m", "pay-out through the guide: paid-out length chi (0 without a guide)"},
+            {"elements_out", 1, "", "elements outside the guide (all N without a guide)"},
+            {"guide_force", 3, "N", "force of the outboard line on the element in the guide at S, world (0 without a guide)"},
+            {"guide_tension", 1, "N", "effective tension at S, just outside the guide (0 without a guide)"}};
   }
   std::vector<int> bodies() const override { return elems; }
   std::vector<double> range_abscissa() const override {  // arc length of each joint
@@ -169,6 +196,70 @@ void add_end(const ParamReader& e, ModelBuilder& b, const std::string& name, int
   b.add_constraint(std::move(j));
 }
 
+// The pay-out guide of a line (guide.hpp), in the guide body's frame.
+struct GuideSetup {
+  int stored = 0;            // elements held in the guide at the start
+  int body = 0;              // the body that carries the guide
+  Payout payout;
+  Vec3 S = Vec3::Zero();     // guide point, body frame
+  Vec3 out = Vec3::UnitX();  // guide axis out of the guide, world at the start
+  std::string pointer;
+};
+
+GuideSetup setup_guide(const ParamReader& r, const ParamReader& ends, ModelBuilder& b, const std::vector<Vec3>& nodes,
+                       double l) {
+  const ParamReader p = r.sub("payout");
+  GuideSetup g;
+  g.pointer = p.pointer();
+  if (ends.sub("last").str("joint") != "free")
+    ends.sub("last").error("joint", "the last end of a line paid out through a guide is held by the guide",
+                           "\"" + ends.sub("last").str("joint") + "\"", "no joint at the last end (\"free\")");
+  if (p.has("speed") == p.has("motion")) {
+    p.error("", "give the pay-out as 'speed' or as a 'motion', one of them", "", "\"speed\": m/s or \"motion\": NAME");
+    return g;
+  }
+  if (p.has("motion")) g.payout.motion = b.motion(p.str("motion"), p.ptr("motion"), false);
+  else g.payout.speed = p.number("speed");
+  g.body = b.body(p.str("body"), p.ptr("body"));
+  const Mat3 R = b.initial_rotation(g.body);
+  const Vec3 r0 = b.initial_position({g.body, Vec3::Zero()});
+  const Vec3 end = nodes.back(), along = nodes[nodes.size() - 2] - end;
+  g.out = p.has("direction") ? Vec3(R * p.vec3("direction")) : along;
+  if (g.out.norm() < 1e-12) {
+    p.error("direction", "the guide's direction has zero length", "[0, 0, 0]", "the way the line leaves the guide");
+    return g;
+  }
+  g.out.normalize();
+  const Vec3 S = p.has("point") ? Vec3(r0 + R * p.vec3("point")) : end;
+  if ((S - end).norm() > 1e-6 * std::max(1.0, l)) {
+    p.error("point", "the guide point S must be where the line's last end starts", "", "the point 'to' (or the path's end)");
+    return g;
+  }
+  g.S = R.transpose() * (S - r0);
+  g.stored = p.integer("stored");
+  return g;
+}
+
+// Constraint `NAME.guide.J` that holds stored element j in the guide until it has left it.
+void add_guide_hold(ModelBuilder& b, const GuideSetup& g, const std::string& name, int j, int elem, double l) {
+  auto h = std::make_unique<GuideHold>();
+  h->name = name + ".guide." + std::to_string(j);
+  h->type = "guide";
+  h->pointer = g.pointer;
+  h->body1 = g.body, h->body2 = elem;
+  h->payout = g.payout;
+  h->j = j, h->l = l, h->last = j + 1 == g.stored;
+  h->S = g.S;
+  const Vec3 z0 = std::abs(g.out.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX();
+  Mat3 W;  // guide axes, world at the start: x out of the guide
+  W.col(0) = g.out;
+  W.col(2) = (z0 - z0.dot(g.out) * g.out).normalized();
+  W.col(1) = W.col(2).cross(W.col(0));
+  h->A = b.initial_rotation(g.body).transpose() * W;
+  h->F2 = b.initial_rotation(elem).transpose() * W;
+  b.add_constraint(std::move(h));
+}
+
 void build(const ParamReader& r, ModelBuilder& b) {
   const std::string name = r.str("name");
   const int N = r.integer("elements");
@@ -227,12 +318,20 @@ void build(const ParamReader& r, ModelBuilder& b) {
         if (x.z() <= zc + 1e-9 * L) x.z() = zc - w / env.seabed.stiffness;
   }
   const double l = L / N, m = sec.mass_per_length * l;
+  const ParamReader ends = r.sub("ends");
+  const GuideSetup guide = r.has("payout") ? setup_guide(r, ends, b, nodes, l) : GuideSetup{};
+  if (r.has("payout") && guide.stored == 0) return;  // reported
+  for (int j = 0; j < guide.stored; ++j) nodes.push_back(nodes[N] + guide.out * (-(j + 1) * l));
+  const int total = N + guide.stored;
   auto line = std::make_unique<Line>();
   line->name = name;
   line->type = "line";
   line->pointer = r.pointer();
   line->l = l;
   line->sec = sec;
+  line->outboard = N;
+  line->stored = guide.stored;
+  line->payout = guide.payout;
   line->rho_g = env.water_density * b.model().gravity.norm();
   line->water_level = env.water_level;
   const double EI = std::max(sec.EIy, sec.EIz);
@@ -248,7 +347,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
     else if (damp.has("ratio")) line->C[q] = 2 * damp.number("ratio") * std::sqrt(k[q] * 0.5 * (q < 3 ? m : q == 3 ? Ip : It));
   }
   (void)EI;
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < total; ++i) {
     BodyDef body;
     body.name = name + "." + std::to_string(i);
     body.type = "rigid";
@@ -272,7 +371,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
     r.error("seabed_contact", "seabed contact needs a finite water depth", "true", "environment.water.depth");
   line->seabed = seabed;
   line->z_bed = seabed ? env.seabed_z() + r.number("seabed_offset") : -INFINITY;
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < total; ++i) {
     const int e = line->elems[i];
     MorisonSpec ms;
     ms.body = e;
@@ -299,8 +398,8 @@ void build(const ParamReader& r, ModelBuilder& b) {
     b.add_force(make_seabed(ss, name + ".seabed." + std::to_string(i)));
   }
   const int first = line->elems.front(), last = line->elems.back();
+  for (int j = 0; j < guide.stored; ++j) add_guide_hold(b, guide, name, j, line->elems[N + j], l);
   b.add_force(std::move(line));
-  const ParamReader ends = r.sub("ends");
   add_end(ends.sub("first"), b, name + ".end_first", first, Vec3(-0.5 * l, 0, 0), nodes.front());
   add_end(ends.sub("last"), b, name + ".end_last", last, Vec3(0.5 * l, 0, 0), nodes.back());
 }
@@ -334,7 +433,17 @@ void register_line(Registry& reg) {
           param("time_constant", PType::Number, "stiffness-proportional: c = time_constant * k").u("s").ge(0)}),
       param("ends", PType::Object, "end conditions").with({
           param("first", PType::Object, "the first end").with(end_fields()),
-          param("last", PType::Object, "the last end").with(end_fields())})};
+          param("last", PType::Object, "the last end").with(end_fields())}),
+      param("payout", PType::Object, "pay-out of the last end through a guide (seed eqs. 9.79-9.86): extra elements "
+            "stored behind S leave the guide one after another").with({
+          param("body", PType::BodyName, "the body that carries the guide (the vessel)").def("ground"),
+          param("point", PType::Vec3, "guide point S, body frame; default (and it must be) where the last end starts").u("m"),
+          param("direction", PType::Vec3, "guide axis, body frame, the way the line leaves the guide; default along "
+                "the line at its last end"),
+          param("stored", PType::Integer, "elements held in the guide behind S at the start (bodies NAME.N ...)")
+              .ge(1).le(100000).req(),
+          param("speed", PType::Number, "constant pay-out speed: chi = speed * t").u("m/s"),
+          param("motion", PType::MotionName, "scalar motion giving the paid-out length chi(t)").u("m")})};
   t.outputs = Line().channels();
   t.build = build;
   reg.add(std::move(t));

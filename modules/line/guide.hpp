@@ -1,0 +1,42 @@
+// Pay-out of a line through a guide (the J-lay ramp's point S, seed eqs.
+// 9.79-9.86). The elements still on the vessel are held by the guide: each
+// keeps the guide's orientation and slides along its axis by the paid-out
+// length chi(t), so the element at S has S at chi - j l along its axis (eq.
+// 9.86). An element lets go when its far end has passed S (chi >= (j+1) l),
+// and the next one is then the element in the guide. The last stored
+// element is never let go, so the line always has its end in the guide.
+#pragma once
+#include "engine/constraint.hpp"
+#include "engine/motion.hpp"
+
+namespace offdyn {
+
+// Paid-out length chi(t) [m] with its rate and acceleration: a constant
+// speed or a scalar motion.
+struct Payout {
+  double speed = 0;
+  const Motion* motion = nullptr;
+  ScalarSample at(double t) const {
+    if (motion) return motion->scalar(t);
+    return {speed * t, speed, 0.0};
+  }
+};
+
+// Holds stored element j (0 = the first behind S) in the guide on body1.
+class GuideHold : public Constraint {
+ public:
+  Payout payout;
+  int j = 0;
+  double l = 1;         // element length
+  bool last = false;    // the last stored element: held throughout
+  Vec3 S = Vec3::Zero();           // guide point, body1 frame
+  Mat3 A = Mat3::Identity();       // guide axes in body1: x out of the guide (towards the first end)
+  Mat3 F2 = Mat3::Identity();      // the same axes in the element's frame
+
+  int rows() const override { return 6; }
+  bool enabled(const EvalContext& ctx) const override { return last || payout.at(ctx.t).value < (j + 1) * l; }
+  void evaluate(const EvalContext& ctx, ConstraintRow* rows) const override;
+  Vec3 reaction_point(const EvalContext& ctx) const override { return ctx.body(body2).r; }
+};
+
+}  // namespace offdyn

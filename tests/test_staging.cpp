@@ -1,0 +1,142 @@
+// Stages that switch joints off and on (`release`, `engage`: the seed's
+// staged J-lay statics) and a line paid out through a guide (seed eqs.
+// 9.79-9.86).
+#include <cmath>
+
+#include "tests/test_util.hpp"
+
+using namespace offdyn;
+
+namespace {
+
+// A 100 m, 4 in pipe in 60 m of water, hung from S = (0, 0, 0). `first` is
+// the scene text of its first end and `extra` the rest of the line entry.
+std::string hung_pipe(const std::string& from, const std::string& first, const std::string& extra,
+                      const std::string& analysis) {
+  return R"JSON({ "environment": { "water": { "density": 1025, "depth": 60 }, "seabed": { "stiffness": 1e5 } },
+    "assemblies": [ { "name": "pipe", "type": "line", "elements": 20, "from": )JSON" + from +
+         R"JSON(, "to": [0, 0, 0], "length": 100, "seabed_contact": true,
+      "section": { "outer_diameter": 0.1135, "wall_thickness": 0.00595, "youngs_modulus": 2.1e11, "density": 7900 },
+      "ends": { "first": )JSON" + first + R"JSON(, "last": { "joint": "spherical" } } )JSON" + extra + R"JSON( } ],
+    "analysis": )JSON" + analysis + "}";
+}
+
+Vec3 reaction(System& sys, const std::string& name, double t, const std::vector<double>& y) {
+  return Vec3(test::channel_value(sys, name + ".reaction", t, y).data());
+}
+
+}  // namespace
+
+// The seed's procedure: the pipe starts straight on the surface, hangs from S
+// with H loose (first stage, released), then H is taken to its anchor on the
+// seabed in 10 static steps (engaged). The end state must be the equilibrium
+// solved directly from a catenary start with H anchored.
+TEST(Staging, ReleasedThenEngagedEndReachesTheDirectEquilibrium) {
+  const std::string anchor = R"({ "joint": "spherical", "point": [-70, 0, -60] })";
+  auto staged = test::compile_ok(hung_pipe("[-100, 0, 0]", anchor, "",
+      R"([ { "type": "static", "release": ["pipe.end_first"] },
+           { "type": "static", "engage": ["pipe.end_first"], "load_steps": 10, "gravity_ramp": false } ])"));
+  auto direct = test::compile_ok(hung_pipe("[-70, 0, -60]", R"({ "joint": "spherical" })", R"(, "shape": "catenary")",
+                                           R"([ { "type": "static" } ])"));
+  ASSERT_TRUE(staged && direct);
+  System s1(*staged), s2(*direct);
+  auto y1 = s1.initial_state(), y2 = s2.initial_state();
+  double t1 = 0, t2 = 0;
+  ASSERT_EQ(test::run_stages(*staged, s1, y1, t1), "");
+  ASSERT_EQ(test::run_stages(*direct, s2, y2, t2), "");
+  const Vec3 S1 = reaction(s1, "pipe.end_last", 0, y1), S2 = reaction(s2, "pipe.end_last", 0, y2);
+  const Vec3 H1 = reaction(s1, "pipe.end_first", 0, y1), H2 = reaction(s2, "pipe.end_first", 0, y2);
+  // Both are solved to 1e-6 of the weight (4.5 kN); measured: 3e-5 of the
+  // horizontal force. The vertical force at H is not compared: it is shared
+  // with the seabed next to the anchor, which the two paths load differently.
+  EXPECT_NEAR(S1.x(), S2.x(), 1e-3 * std::abs(S2.x()));
+  EXPECT_NEAR(S1.z(), S2.z(), 1e-3 * std::abs(S2.z()));
+  EXPECT_NEAR(H1.x(), H2.x(), 1e-3 * std::abs(H2.x()));
+  EXPECT_GT(std::abs(S2.x()), 1000.0);  // a real catenary, not a slack line
+}
+
+TEST(Staging, AReleasedJointCarriesNothingAndEngagingOpenInDynamicsFails) {
+  // Stage 1 hangs the pipe with H loose: the reaction at H is zero and S
+  // carries the whole submerged weight less what rests on the seabed.
+  auto m = test::compile_ok(hung_pipe("[-100, 0, 0]", R"({ "joint": "spherical", "point": [-70, 0, -60] })", "",
+      R"([ { "type": "static", "release": ["pipe.end_first"] },
+           { "type": "dynamic", "t_end": 0.1, "engage": ["pipe.end_first"], "solver": { "type": "rk4", "dt": 1e-4 } } ])"));
+  ASSERT_TRUE(m);
+  System sys(*m);
+  auto y = sys.initial_state();
+  double t = 0;
+  const std::string e = test::run_stages(*m, sys, y, t);
+  EXPECT_EQ(reaction(sys, "pipe.end_first", t, y).norm(), 0.0);
+  EXPECT_GT(reaction(sys, "pipe.end_last", t, y).norm(), 1000.0);
+  EXPECT_NE(e.find("engages 'pipe.end_first', which is open"), std::string::npos) << e;
+  EXPECT_NE(e.find("static stage"), std::string::npos) << e;
+}
+
+TEST(Staging, UnknownJointNamesAreErrors) {
+  const std::string e = test::compile_errors(hung_pipe("[-100, 0, 0]", R"({ "joint": "spherical" })", "",
+      R"([ { "type": "static", "release": ["pipe.end_frist"] } ])"));
+  EXPECT_NE(e.find("/analysis/0/release/0"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'pipe.end_first'"), std::string::npos) << e;
+}
+
+namespace {
+
+// 10 m of rope-like line (10 kg/m, g = 10) hanging in air from a guide at
+// S = (0, 0, 0), five elements of 2 m out and five stored above S, paid out
+// downwards at 0.5 m/s: an element leaves the guide every 4 s.
+std::string payout_scene(const std::string& payout, const std::string& solver) {
+  return R"JSON({ "gravity": [0, 0, -10],
+    "assemblies": [ { "name": "pipe", "type": "line", "elements": 5, "from": [0, 0, -10], "to": [0, 0, 0],
+      "section": { "mass_per_length": 10, "diameter": 0.05, "EA": 1e6, "EI": 100 },
+      "damping": { "ratio": 0.5 }, "buoyancy": false,
+      "payout": )JSON" + payout + R"JSON( } ],
+    "analysis": [ { "type": "static" }, { "type": "dynamic", "t_end": 16, "solver": )JSON" + solver + R"JSON( } ] })JSON";
+}
+
+}  // namespace
+
+// Paid out at a constant speed, the hanging part moves down rigidly at that
+// speed, so the tension at S is the weight of the elements out of the guide
+// (the element in the guide rests on it), 200 N per element.
+TEST(Payout, ElementsLeaveTheGuideAtTheLaySpeedAndSCarriesTheirWeight) {
+  for (const std::string solver : {R"({ "type": "rk4", "dt": 1e-3 })", R"({ "type": "generalized_alpha", "dt": 2e-3 })"}) {
+    SCOPED_TRACE(solver);
+    auto m = test::compile_ok(payout_scene(R"({ "stored": 5, "speed": 0.5 })", solver));
+    ASSERT_TRUE(m);
+    System sys(*m);
+    auto y = sys.initial_state();
+    double t = 0;
+    ASSERT_TRUE(test::solve_static(*m, sys, y).ok);
+    // Statics to 1e-6 of the total weight (2 kN, stored part included) per
+    // coordinate: within 0.01 N over the five elements out.
+    EXPECT_NEAR(test::channel_value(sys, "pipe.guide_tension", 0, y)[0], 1000.0, 0.01);
+    test::Recorder rec;
+    rec.n = sys.size();
+    SolverStats stats;
+    const auto& dyn = m->stages[1];
+    ASSERT_TRUE(dyn.solver->integrate(sys, y, t, 16, 0.1, rec, stats).ok);
+    for (int k = 0; k < 4; ++k) {  // just before each release: 5 + k elements out
+      const std::size_t i = std::size_t(std::lround((4.0 * k + 3.9) / 0.1));
+      const double ti = rec.t[i];
+      const double out = test::channel_value(sys, "pipe.elements_out", ti, rec.y[i])[0];
+      const double T = test::channel_value(sys, "pipe.guide_tension", ti, rec.y[i])[0];
+      const Vec3 v(test::channel_value(sys, "pipe.0.velocity", ti, rec.y[i]).data());
+      EXPECT_EQ(out, 5.0 + k) << "t = " << ti;
+      EXPECT_NEAR(test::channel_value(sys, "pipe.paid_out", ti, rec.y[i])[0], 0.5 * ti, 1e-12);
+      // Each release starts an axial wave (the new SDE at S takes the load
+      // from zero); at 50 % damping it has died out 3.9 s later: 0.5 %.
+      EXPECT_NEAR(T, 200.0 * (5 + k), 0.005 * 200 * (5 + k)) << "t = " << ti;
+      EXPECT_NEAR(v.z(), -0.5, 5e-3) << "t = " << ti;
+      EXPECT_NEAR(v.x(), 0.0, 1e-6);
+    }
+  }
+}
+
+TEST(Payout, BadGuidesAreReported) {
+  const std::string both = test::compile_errors(payout_scene(R"({ "stored": 5, "speed": 0.5, "motion": "m" })",
+                                                             R"({ "type": "rk4", "dt": 1e-3 })"));
+  EXPECT_NE(both.find("give the pay-out as 'speed' or as a 'motion'"), std::string::npos) << both;
+  const std::string off = test::compile_errors(payout_scene(R"({ "stored": 5, "speed": 0.5, "point": [1, 0, 0] })",
+                                                            R"({ "type": "rk4", "dt": 1e-3 })"));
+  EXPECT_NE(off.find("the guide point S must be where the line's last end starts"), std::string::npos) << off;
+}
