@@ -62,7 +62,9 @@ TEST(V8_Drag, ShearedCurrentConvergesWithSegments) {
     // int (U^2)'' = 2 * 0.05^2 * 20 = 0.1; midpoint error = h^2/24 * 0.1 * 1/2 rho D Cd.
     const double h = 20.0 / n;
     EXPECT_NEAR(err, 0.5 * kRho * h * h / 24 * 0.1, 1e-9 * exact) << n;
-    if (prev > 0) EXPECT_NEAR(prev / err, 4.0, 1e-6);
+    if (prev > 0) {
+      EXPECT_NEAR(prev / err, 4.0, 1e-6);
+    }
     prev = err;
   }
 }

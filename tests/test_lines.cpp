@@ -110,7 +110,6 @@ TEST(V6_Catenary, TouchdownOnAFlatSeabed) {
     p += J.fullPivLu().solve(-f);
   }
   ASSERT_LT(eqs(p).norm(), 1e-6);
-  double prev = 0;
   for (int N : {25, 50, 100}) {
     // mass 1025 * A + w/g per metre with D = 0.1: the submerged weight is w.
     const double A = M_PI * 0.01 / 4, mpl = 1025 * A + w / 9.81;
