@@ -50,6 +50,16 @@ TEST(HarmonicMotion, RampFadesInSmoothly) {
   EXPECT_NEAR(d.pose(t).acceleration.x(), (d.pose(t + h).velocity.x() - d.pose(t - h).velocity.x()) / (2 * h), 1e-7);
 }
 
+TEST(HarmonicMotion, SteadyVelocityIsAddedWithoutTheRamp) {
+  auto m = test::compile_ok(R"({ "motions": { "d": { "type": "harmonic", "ramp": 10, "velocity": [0.2, -0.1, 0],
+      "heave": [ { "amplitude": 1, "period": 8 } ] } } })");
+  const Motion& d = motion(*m, "d");
+  EXPECT_NEAR((d.pose(3).offset - Vec3(0.6, -0.3, d.pose(3).offset.z())).norm(), 0, 1e-15);
+  EXPECT_NEAR((d.pose(0).velocity - Vec3(0.2, -0.1, 0)).norm(), 0, 1e-15);
+  EXPECT_NEAR(d.pose(12).offset.z(), std::sin(2 * M_PI / 8 * 12), 1e-14);
+  EXPECT_EQ(d.pose(5).acceleration.x(), 0.0);
+}
+
 TEST(ExprMotion, ValueAndNumericalDerivatives) {
   auto m = test::compile_ok(R"({ "parameters": { "w": 1.3 },
       "motions": { "f": { "type": "expr", "value": "=2*sin(w*t) + t^2" } } })");

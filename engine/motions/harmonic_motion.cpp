@@ -1,6 +1,7 @@
 // `harmonic`: the seed's pseudo-harmonic base motion (eq. 9.3): per DOF a sum
 // of A sin(w t + phi), translations in metres along world axes, rotations in
-// radians applied in ZYX order (yaw, pitch, roll), optionally faded in.
+// radians applied in ZYX order (yaw, pitch, roll), optionally faded in,
+// plus a steady forward speed (a lay vessel's).
 #include <cmath>
 
 #include "engine/model_builder.hpp"
@@ -17,6 +18,7 @@ class HarmonicMotion : public Motion {
  public:
   std::vector<Term> dof[6];  // surge, sway, heave, roll, pitch, yaw
   double ramp = 0;
+  Vec3 velocity = Vec3::Zero();  // steady translation, world (not faded in)
 
   bool is_pose() const override { return true; }
 
@@ -37,6 +39,7 @@ class HarmonicMotion : public Motion {
   PoseSample pose(double t) const override {
     ScalarSample q[6];
     for (int i = 0; i < 6; ++i) q[i] = series(i, t);
+    for (int i = 0; i < 3; ++i) q[i].value += velocity[i] * t, q[i].rate += velocity[i];
     return pose_from_dofs(q);
   }
 };
@@ -56,6 +59,7 @@ const char* kDof[6] = {"surge", "sway", "heave", "roll", "pitch", "yaw"};
 void build(const ParamReader& r, ModelBuilder& b) {
   auto m = std::make_unique<HarmonicMotion>();
   m->ramp = r.number("ramp");
+  m->velocity = r.vec3("velocity");
   for (int i = 0; i < 6; ++i)
     for (const ParamReader& t : r.items(kDof[i])) {
       const bool has_w = t.has("omega"), has_T = t.has("period");
@@ -101,6 +105,8 @@ void register_harmonic_motion(Registry& reg) {
   for (const char* d : kDof)
     t.params.push_back(param(d, PType::ObjectList, std::string("terms of ") + d).with(term_fields()));
   t.params.push_back(param("ramp", PType::Number, "smooth (C2) fade-in time; 0 = none").u("s").ge(0).def(0.0));
+  t.params.push_back(param("velocity", PType::Vec3, "steady velocity added to the translations (a vessel under way), "
+                           "world axes; not faded in").u("m/s").def({0, 0, 0}));
   t.build = build;
   reg.add(std::move(t));
 }
