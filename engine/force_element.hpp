@@ -102,6 +102,11 @@ class ForceElement {
   virtual std::vector<ChannelSpec> channels() const = 0;
   // Bodies whose state the element reads (sparsity for implicit solvers).
   virtual std::vector<int> bodies() const = 0;
+  // The groups of bodies whose loads depend on each other's state; default
+  // one group of all of bodies(). An assembly whose parts couple only
+  // locally (a line: each SDE joins two neighbours) lists them, so that the
+  // Jacobians of the implicit solvers stay banded instead of dense.
+  virtual std::vector<std::vector<int>> coupled_bodies() const { return {bodies()}; }
   // Switch functions whose sign changes where the element's law has a kink
   // (slack/taut, contact made/lost, gap closed/open): idas finds their roots
   // so that no step straddles a kink.

@@ -18,7 +18,8 @@ FdJacobian::FdJacobian(System& sys) : sys_(sys), n_(sys.size()) {
     for (int a : bodies)
       for (int c : bodies) adj[a].insert(c);
   };
-  for (const auto& f : m.forces) link(f->bodies());
+  for (const auto& f : m.forces)
+    for (const auto& g : f->coupled_bodies()) link(g);
   std::vector<int> parent(nb);
   std::iota(parent.begin(), parent.end(), 0);
   std::function<int(int)> root = [&](int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };

@@ -126,7 +126,8 @@ class GeneralizedAlpha : public Integrator {
       for (int a : bs)
         for (int c : bs) adj[a].insert(c);
     };
-    for (const auto& f : model.forces) link(f->bodies());
+    for (const auto& f : model.forces)
+      for (const auto& g : f->coupled_bodies()) link(g);
     std::vector<std::vector<int>> crows(nb);  // constraint rows touching each body
     std::vector<std::pair<int, int>> row_bodies(m_);
     int row = 0;

@@ -9,9 +9,15 @@
 #include <cmath>
 #include <sstream>
 
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
 #include "engine/integrator.hpp"
 #include "engine/system.hpp"
+#include "solvers/newton_pattern.hpp"
 #include "solvers/solvers.hpp"
+#include "solvers/sparse_lu.hpp"
 
 namespace offdyn {
 namespace {
@@ -37,6 +43,8 @@ class Newton : public StaticSolver {
     StaticResult res;
     const Model& m = sys.model();
     zero_velocities(m, y);
+    pattern_ = std::make_unique<NewtonPattern>(sys);  // symbolic analysis once per stage
+    lu_ = std::make_unique<SparseLU>();
     const double t0 = t;
     for (int step = 1; step <= load_steps; ++step) {
       const double f = double(step) / load_steps;
@@ -116,8 +124,7 @@ class Newton : public StaticSolver {
     const int nc = sys.constraint_solver() ? sys.constraint_solver()->rows() : 0;
     const int n = nu + nc;
     Eigen::VectorXd lambda = Eigen::VectorXd::Zero(nc), r(n), r_try(n), dx(n);
-    Eigen::MatrixXd J(n, n);
-    std::vector<double> y_try = y, e(nu);
+    std::vector<double> y_try = y;
     rotation_.assign(nu, false);
     position_scale_ = 0;
     for (std::size_t i = 0; i < m.bodies.size(); ++i) {
@@ -148,47 +155,7 @@ class Newton : public StaticSolver {
       res.constraint_residual = nc ? r.tail(nc).cwiseAbs().maxCoeff() : 0.0;
       if (res.force_residual <= tolerance * F && res.constraint_residual <= phi_tol) return true;
       ++res.iterations;
-      // Jacobian: columns of q by forward differences, columns of lambda analytic (-G^T, 0).
-      for (int j = 0; j < nu; ++j) {
-        std::fill(e.begin(), e.end(), 0.0);
-        const double h = 1e-7 * (rotation_[j] ? 1.0 : std::max(1.0, position_scale_));
-        e[j] = h;
-        y_try = y;
-        sys.displace(y_try.data(), e.data(), 1.0);
-        residual(sys, y_try, t, lambda, r_try);
-        J.col(j) = (r_try - r) / h;
-      }
-      if (nc) {
-        residual(sys, y, t, lambda, r);  // restores the constraint rows at y
-        Eigen::VectorXd unit = Eigen::VectorXd::Zero(nc);
-        for (int k = 0; k < nc; ++k) {
-          unit.setZero();
-          unit[k] = 1;
-          sys.constraint_solver()->transpose_times(unit.data(), gt_.data());
-          for (int i = 0; i < nu; ++i) J(i, nu + k) = -gt_[i];
-          J.block(nu, nu + k, nc, 1).setZero();
-        }
-      }
-      // Least-norm solution: free mechanisms (a spinning rod) make J singular.
-      // With mu > 0 (after a failed step) the force rows get -mu M: a damped,
-      // Levenberg-Marquardt-like step that moves a body with no stiffness in
-      // some direction (a slack rope at the start) along its load instead of
-      // stalling there.
-      Eigen::MatrixXd Jm = J;
-      for (int i = 0; i < nu; ++i) Jm(i, i) -= std::max(mu, kMuMin) * mass_diag_[i];
-      // Equilibrate: constraint rows and multiplier columns scaled by the
-      // largest stiffness, so a rank-revealing solve does not mistake the
-      // (unit-scale) constraint rows of a stiff model for round-off.
-      double S = 1;
-      for (int i = 0; i < nu; ++i) S = std::max(S, std::abs(Jm(i, i)));
-      if (nc) {
-        Jm.bottomRows(nc) *= S;
-        Jm.rightCols(nc) *= S;  // unknown dlambda / S
-      }
-      Eigen::VectorXd rs = r;
-      rs.tail(nc) *= S;
-      dx = -Jm.completeOrthogonalDecomposition().solve(rs);
-      dx.tail(nc) *= S;
+      dx = step(sys, y, t, lambda, r, mu);
       if (!dx.allFinite()) return false;
       // Backtracking line search on the scaled residual.
       const double m0 = merit(r, nu, F);
@@ -213,6 +180,69 @@ class Newton : public StaticSolver {
     res.force_residual = r.head(nu).cwiseAbs().maxCoeff();
     res.constraint_residual = nc ? r.tail(nc).cwiseAbs().maxCoeff() : 0.0;
     return res.force_residual <= tolerance * F && res.constraint_residual <= phi_tol;
+  }
+
+  // The Newton step dx for the residual r at (y, lambda): the Jacobian's
+  // columns of q by coloured forward differences (NewtonPattern), those of
+  // lambda analytic (-G^T, 0), solved by KLU. The force rows get -mu M: with
+  // mu > 0 (after a failed step) a damped, Levenberg-Marquardt-like step that
+  // moves a body with no stiffness in some direction (a slack rope at the
+  // start) along its load instead of stalling there. Constraint rows and
+  // multiplier columns are equilibrated by the largest stiffness S, so the
+  // (unit-scale) constraint rows of a stiff model are not lost in round-off.
+  // If KLU finds the matrix singular (free mechanisms, redundant joints), the
+  // same matrix is solved densely for the least-norm step.
+  Eigen::VectorXd step(System& sys, const std::vector<double>& y, double t, const Eigen::VectorXd& lambda,
+                       const Eigen::VectorXd& r, double mu) {
+    NewtonPattern& P = *pattern_;
+    const int nu = P.nu, nc = P.m, n = P.n;
+    double* A = P.A.valuePtr();
+    std::fill(A, A + P.A.nonZeros(), 0.0);
+    std::vector<double> y_try(y.size()), e(nu, 0.0);
+    Eigen::VectorXd r_try(n);
+    for (const auto& cols : P.groups) {
+      for (int c : cols) e[c] = 1e-7 * (rotation_[c] ? 1.0 : std::max(1.0, position_scale_));
+      y_try = y;
+      sys.displace(y_try.data(), e.data(), 1.0);
+      residual(sys, y_try, t, lambda, r_try);
+      for (int c : cols) {
+        for (std::size_t k = 0; k < P.col_rows[c].size(); ++k) {
+          const int row = P.col_rows[c][k];
+          A[P.index[c][k]] = (r_try[row] - r[row]) / e[c];
+        }
+        e[c] = 0;
+      }
+    }
+    Eigen::VectorXd r_here(n);
+    residual(sys, y, t, lambda, r_here);  // restores the constraint rows at y
+    ConstraintSolver* cs = sys.constraint_solver();
+    Eigen::VectorXd unit = Eigen::VectorXd::Zero(nc);
+    for (int k = 0; k < nc; ++k) {
+      unit[k] = 1;
+      cs->transpose_times(unit.data(), gt_.data());
+      unit[k] = 0;
+      const int col = nu + k;
+      for (std::size_t j = 0; j < P.col_rows[col].size(); ++j) A[P.index[col][j]] = -gt_[P.col_rows[col][j]];
+    }
+    for (int i = 0; i < nu; ++i) A[P.diag[i]] -= std::max(mu, kMuMin) * mass_diag_[i];
+    double S = 1;
+    for (int i = 0; i < nu; ++i) S = std::max(S, std::abs(A[P.diag[i]]));
+    for (int col = 0; col < n; ++col)
+      for (int p = P.A.outerIndexPtr()[col]; p < P.A.outerIndexPtr()[col + 1]; ++p) {
+        if (P.A.innerIndexPtr()[p] >= nu) A[p] *= S;  // constraint rows
+        if (col >= nu) A[p] *= S;                     // unknown dlambda / S
+      }
+    for (int k = 0; k < nc; ++k)  // a switched-off row reads dlambda_k = 0
+      if (!cs->row_enabled(k)) A[P.diag[nu + k]] = S;
+    Eigen::VectorXd rs = r;
+    rs.tail(nc) *= S;
+    Eigen::VectorXd dx = -rs;
+    const bool sparse_ok = lu_->factor(P.A) && lu_->solve(dx.data()) && dx.allFinite() &&
+                           (P.A * dx + rs).norm() <= 1e-8 * (rs.norm() + 1e-300);
+    if (!sparse_ok && std::getenv("OFFDYN_DEBUG_STATIC")) std::fprintf(stderr, "dense fallback: res %g of %g\n", (P.A * dx + rs).norm(), rs.norm());
+    if (!sparse_ok) dx = -Eigen::MatrixXd(P.A).completeOrthogonalDecomposition().solve(rs);
+    dx.tail(nc) *= S;
+    return dx;
   }
 
   // Dynamic relaxation: RK4 pseudo-dynamics; whenever the kinetic energy
@@ -261,6 +291,8 @@ class Newton : public StaticSolver {
     zero_velocities(m, y);
   }
 
+  std::unique_ptr<NewtonPattern> pattern_;
+  std::unique_ptr<SparseLU> lu_;
   std::vector<double> gt_;
   std::vector<bool> rotation_;     // velocity coordinates that are rotations
   std::vector<double> mass_diag_;  // mass or principal inertia per velocity coordinate

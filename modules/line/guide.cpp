@@ -3,11 +3,11 @@
 namespace offdyn {
 
 void GuideHold::evaluate(const EvalContext& ctx, ConstraintRow* p) const {
-  // The element's centre on the guide axis, (j + 1/2) l - chi behind S
-  // (eq. 9.79 with r'_s = [chi, 0, 0], eq. 9.86), and no offset across it.
+  // The element's centre on the guide axis, behind() - chi behind S (eq.
+  // 9.79 with r'_s = [chi, 0, 0], eq. 9.86), and no offset across it.
   const ScalarSample chi = payout.at(ctx.t);
   const Vec3 centre = Vec3::Zero();
-  primitive::along(ctx, body1, A.col(0), S, body2, centre, chi.value - (j + 0.5) * l, chi.rate, chi.accel, p);
+  primitive::along(ctx, body1, A.col(0), S, body2, centre, chi.value - behind(), chi.rate, chi.accel, p);
   primitive::along(ctx, body1, A.col(1), S, body2, centre, 0, 0, 0, p + 1);
   primitive::along(ctx, body1, A.col(2), S, body2, centre, 0, 0, 0, p + 2);
   // The guide's orientation (eq. 9.79: Phi_n = Lambda_s): the element's axes

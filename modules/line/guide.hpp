@@ -2,9 +2,11 @@
 // 9.79-9.86). The elements still on the vessel are held by the guide: each
 // keeps the guide's orientation and slides along its axis by the paid-out
 // length chi(t), so the element at S has S at chi - j l along its axis (eq.
-// 9.86). An element lets go when its far end has passed S (chi >= (j+1) l),
-// and the next one is then the element in the guide. The last stored
-// element is never let go, so the line always has its end in the guide.
+// 9.86). An element lets go when its far end has passed S, and the next one
+// is then the element in the guide. The last stored element is never let
+// go, so the line always has its end in the guide. Stored elements are
+// spaced l (1 + T0/EA) apart along the guide: the SDE behind S then takes
+// over the pretension T0 when an element lets go, instead of a jolt from 0.
 #pragma once
 #include "engine/constraint.hpp"
 #include "engine/motion.hpp"
@@ -28,13 +30,16 @@ class GuideHold : public Constraint {
   Payout payout;
   int j = 0;
   double l = 1;         // element length
+  double spacing = 1;   // distance between the centres of stored elements
   bool last = false;    // the last stored element: held throughout
   Vec3 S = Vec3::Zero();           // guide point, body1 frame
   Mat3 A = Mat3::Identity();       // guide axes in body1: x out of the guide (towards the first end)
   Mat3 F2 = Mat3::Identity();      // the same axes in the element's frame
 
   int rows() const override { return 6; }
-  bool enabled(const EvalContext& ctx) const override { return last || payout.at(ctx.t).value < (j + 1) * l; }
+  // Centre of element j behind S at chi = 0, and the chi at which it lets go.
+  double behind() const { return 0.5 * l + j * spacing; }
+  bool enabled(const EvalContext& ctx) const override { return last || payout.at(ctx.t).value < behind() + 0.5 * l; }
   void evaluate(const EvalContext& ctx, ConstraintRow* rows) const override;
   Vec3 reaction_point(const EvalContext& ctx) const override { return ctx.body(body2).r; }
 };

@@ -31,12 +31,14 @@ class Line : public ForceElement {
 
   double rho_g = 0, water_level = 0;  // hydrostatic pressure below the still water level
   int outboard = 0, stored = 0;       // elements outside the guide at the start, and held in it
+  double spacing = 1;                 // of stored elements (guide.hpp)
   Payout payout;
 
   // The element in the guide at time t (the first still held); -1 without a guide.
   int in_guide(double t) const {
     if (stored == 0) return -1;
-    const int released = int(std::floor(std::max(payout.at(t).value, 0.0) / l));
+    const double chi = payout.at(t).value;  // element j lets go at chi = l + j spacing
+    const int released = chi < l ? 0 : 1 + int(std::floor((chi - l) / spacing));
     return outboard + std::min(released, stored - 1);
   }
 
@@ -128,6 +130,12 @@ class Line : public ForceElement {
             {"guide_tension", 1, "N", "effective tension at S, just outside the guide (0 without a guide)"}};
   }
   std::vector<int> bodies() const override { return elems; }
+  std::vector<std::vector<int>> coupled_bodies() const override {  // each SDE joins two neighbours
+    std::vector<std::vector<int>> g;
+    for (int k = 0; k + 1 < int(elems.size()); ++k) g.push_back({elems[k], elems[k + 1]});
+    if (g.empty()) g.push_back(elems);
+    return g;
+  }
   std::vector<double> range_abscissa() const override {  // arc length of each joint
     std::vector<double> s;
     for (int k = 0; k < sdes(); ++k) s.push_back((k + 1) * l);
@@ -203,6 +211,8 @@ struct GuideSetup {
   Payout payout;
   Vec3 S = Vec3::Zero();     // guide point, body frame
   Vec3 out = Vec3::UnitX();  // guide axis out of the guide, world at the start
+  Vec3 S_world = Vec3::Zero();
+  double pretension = 0;     // T0 [N]
   std::string pointer;
 };
 
@@ -236,12 +246,15 @@ GuideSetup setup_guide(const ParamReader& r, const ParamReader& ends, ModelBuild
     return g;
   }
   g.S = R.transpose() * (S - r0);
+  g.S_world = S;
+  g.pretension = p.number("pretension");
   g.stored = p.integer("stored");
   return g;
 }
 
 // Constraint `NAME.guide.J` that holds stored element j in the guide until it has left it.
-void add_guide_hold(ModelBuilder& b, const GuideSetup& g, const std::string& name, int j, int elem, double l) {
+void add_guide_hold(ModelBuilder& b, const GuideSetup& g, const std::string& name, int j, int elem, double l,
+                    double spacing) {
   auto h = std::make_unique<GuideHold>();
   h->name = name + ".guide." + std::to_string(j);
   h->type = "guide";
@@ -249,6 +262,7 @@ void add_guide_hold(ModelBuilder& b, const GuideSetup& g, const std::string& nam
   h->body1 = g.body, h->body2 = elem;
   h->payout = g.payout;
   h->j = j, h->l = l, h->last = j + 1 == g.stored;
+  h->spacing = spacing;
   h->S = g.S;
   const Vec3 z0 = std::abs(g.out.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX();
   Mat3 W;  // guide axes, world at the start: x out of the guide
@@ -332,6 +346,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
   line->outboard = N;
   line->stored = guide.stored;
   line->payout = guide.payout;
+  line->spacing = l * (1 + guide.pretension / sec.EA);
   line->rho_g = env.water_density * b.model().gravity.norm();
   line->water_level = env.water_level;
   const double EI = std::max(sec.EIy, sec.EIz);
@@ -357,6 +372,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
     body.inertia = Vec3(Ip, It, It).asDiagonal();
     body.inertia_inv = body.inertia.inverse();
     body.position = 0.5 * (nodes[i] + nodes[i + 1]);
+    if (i >= N) body.position = guide.S_world - guide.out * (0.5 * l + (i - N) * line->spacing);  // stretched by T0
     body.orientation = frame_along(nodes[i + 1] - nodes[i]);
     line->elems.push_back(int(b.model().bodies.size()));
     b.add_body(std::move(body));
@@ -398,7 +414,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
     b.add_force(make_seabed(ss, name + ".seabed." + std::to_string(i)));
   }
   const int first = line->elems.front(), last = line->elems.back();
-  for (int j = 0; j < guide.stored; ++j) add_guide_hold(b, guide, name, j, line->elems[N + j], l);
+  for (int j = 0; j < guide.stored; ++j) add_guide_hold(b, guide, name, j, line->elems[N + j], l, line->spacing);
   b.add_force(std::move(line));
   add_end(ends.sub("first"), b, name + ".end_first", first, Vec3(-0.5 * l, 0, 0), nodes.front());
   add_end(ends.sub("last"), b, name + ".end_last", last, Vec3(0.5 * l, 0, 0), nodes.back());
@@ -443,7 +459,10 @@ void register_line(Registry& reg) {
           param("stored", PType::Integer, "elements held in the guide behind S at the start (bodies NAME.N ...)")
               .ge(1).le(100000).req(),
           param("speed", PType::Number, "constant pay-out speed: chi = speed * t").u("m/s"),
-          param("motion", PType::MotionName, "scalar motion giving the paid-out length chi(t)").u("m")})};
+          param("motion", PType::MotionName, "scalar motion giving the paid-out length chi(t)").u("m"),
+          param("pretension", PType::Number, "tension T0 the stored pipe carries (its elements are spaced l (1 + T0/EA)), "
+                "so that the SDE behind S takes it over when an element lets go; e.g. the static tension at S")
+              .u("N").ge(0).def(0.0)})};
   t.outputs = Line().channels();
   t.build = build;
   reg.add(std::move(t));
