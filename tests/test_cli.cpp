@@ -174,6 +174,23 @@ TEST(Cli, DivergingRunExitsThreeAndKeepsPartialResults) {
   EXPECT_EQ(summary["status"], "failed");
 }
 
+TEST(Cli, EngagingAnOpenJointInADynamicStageExitsThree) {
+  // A ball held by a joint that the first stage releases: it falls 0.1 m
+  // (g t^2 / 2 at t = 0.1428 s) before the second stage engages the joint.
+  const std::string scene = write("engage.json", R"({
+    "bodies": [ { "name": "ball", "type": "point_mass", "mass": 1, "position": [0, 0, 0] } ],
+    "joints": [ { "name": "hold", "type": "spherical", "body1": "ground", "body2": "ball" } ],
+    "analysis": [ { "type": "dynamic", "t_end": 0.1428, "release": ["hold"], "solver": { "type": "rk4", "dt": 1e-3 } },
+                  { "type": "dynamic", "t_end": 1, "engage": ["hold"], "solver": { "type": "rk4", "dt": 1e-3 } } ],
+    "output": { "dt": 0.01 } })");
+  const std::string out = testing::TempDir() + "/cli_engage";
+  const Result r = run_offdyn("run " + scene + " --quiet --out " + out);
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("engages 'hold', which is open by 0.1"), std::string::npos) << r.output;  // g t^2 / 2
+  const std::string csv = read(out + "/timeseries.csv");
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 10);  // the released fall is kept
+}
+
 TEST(Cli, PluginsLoadOnlyWhenTheUserSaysSo) {
   const std::string scene = src("examples/plugin/falling_ball.json");
   const std::string out = testing::TempDir() + "/cli_plugin";
