@@ -9,8 +9,6 @@
 #include <cmath>
 #include <sstream>
 
-#include <cstdio>
-#include <cstdlib>
 #include <memory>
 
 #include "engine/integrator.hpp"
@@ -239,7 +237,7 @@ class Newton : public StaticSolver {
     Eigen::VectorXd dx = -rs;
     const bool sparse_ok = lu_->factor(P.A) && lu_->solve(dx.data()) && dx.allFinite() &&
                            (P.A * dx + rs).norm() <= 1e-8 * (rs.norm() + 1e-300);
-    if (!sparse_ok && std::getenv("OFFDYN_DEBUG_STATIC")) std::fprintf(stderr, "dense fallback: res %g of %g\n", (P.A * dx + rs).norm(), rs.norm());
+
     if (!sparse_ok) dx = -Eigen::MatrixXd(P.A).completeOrthogonalDecomposition().solve(rs);
     dx.tail(nc) *= S;
     return dx;
