@@ -237,7 +237,6 @@ class Newton : public StaticSolver {
     Eigen::VectorXd dx = -rs;
     const bool sparse_ok = lu_->factor(P.A) && lu_->solve(dx.data()) && dx.allFinite() &&
                            (P.A * dx + rs).norm() <= 1e-8 * (rs.norm() + 1e-300);
-
     if (!sparse_ok) dx = -Eigen::MatrixXd(P.A).completeOrthogonalDecomposition().solve(rs);
     dx.tail(nc) *= S;
     return dx;
