@@ -30,6 +30,8 @@ constexpr double kMu0 = 4 * M_PI * M_PI;
 // noise would otherwise give huge steps; mu M of 1e-2/s^2 is far below any
 // real stiffness and only in the Jacobian, so the equilibrium is unchanged.
 constexpr double kMuMin = 1e-2;
+// Largest Newton system solved densely when KLU finds it singular.
+constexpr int kDenseLimit = 3000;
 
 class Newton : public StaticSolver {
  public:
@@ -237,7 +239,10 @@ class Newton : public StaticSolver {
     Eigen::VectorXd dx = -rs;
     const bool sparse_ok = lu_->factor(P.A) && lu_->solve(dx.data()) && dx.allFinite() &&
                            (P.A * dx + rs).norm() <= 1e-8 * (rs.norm() + 1e-300);
-    if (!sparse_ok) dx = -Eigen::MatrixXd(P.A).completeOrthogonalDecomposition().solve(rs);
+    // The dense fallback costs n^3: beyond a few thousand unknowns the step
+    // fails instead (Newton then falls back to dynamic relaxation).
+    if (!sparse_ok) dx = n <= kDenseLimit ? Eigen::VectorXd(-Eigen::MatrixXd(P.A).completeOrthogonalDecomposition().solve(rs))
+                                          : Eigen::VectorXd::Constant(n, NAN);
     dx.tail(nc) *= S;
     return dx;
   }
