@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 #include <string>
 
@@ -46,18 +47,15 @@ int main(int argc, char** argv) {
   if (sizes.empty()) sizes = {10, 100, 1000};
   Registry reg;
   register_builtin_types(reg);
+  // OFFDYN_BENCH_SOLVER=idas (a substring of the solver JSON) runs only the matching solvers.
+  const char* only = std::getenv("OFFDYN_BENCH_SOLVER");
   const char* solvers[] = {R"({ "type": "rk4", "dt": 1e-3 })", R"({ "type": "dopri5", "rtol": 1e-6, "atol": 1e-8 })",
                            R"({ "type": "generalized_alpha", "dt": 1e-3 })", R"({ "type": "idas", "rtol": 1e-6, "atol": 1e-8 })"};
   std::printf("%-6s %-44s %10s %8s %10s %6s %12s %14s %10s\n", "links", "solver", "wall s", "steps", "rhs", "jacs",
               "us/step", "us/step/body", "max|Phi|");
   for (int n : sizes)
     for (const char* sv : solvers) {
-      if (std::string(sv).find("idas") != std::string::npos && n > 100) {
-        // idas works on the index-1 form, which couples a whole jointed group in
-        // df/dy: its Jacobian is dense in the group, out of reach for 1000 links.
-        std::printf("%-6d %-44s %10s\n", n, sv, "skipped (dense group Jacobian)");
-        continue;
-      }
+      if (only && !std::strstr(sv, only)) continue;
       Diagnostics diag;
       auto model = compile_scene(json::parse(chain(n, sv, T)), reg, diag, ".");
       if (!model) {

@@ -253,3 +253,43 @@ TEST(V13_TravelDrive, DriveForceIsMassTimesAccelerationPlusFriction) {
   // the frame pitch by ~1e-7 rad under the drive; 1e-5 bounds it.
   EXPECT_LT(worst, 1e-5);
 }
+
+// idas in the GGL form (stabilised index 2) holds Phi = 0 and Phi' = 0 at
+// every step to the Newton tolerance, with no projection: the drift stays at
+// the level of the tolerances and does not grow over 100 s.
+TEST(IdasGgl, SliderCrankDriftStaysAtTheToleranceOver100s) {
+  const double rtol = 1e-6;
+  auto m = test::compile_ok(slider_crank(R"JSON({ "type": "idas", "rtol": 1e-6, "atol": 1e-8 })JSON", 100));
+  ASSERT_TRUE(m);
+  const auto r = test::integrate(*m, 0.05);
+  ASSERT_TRUE(r.result.ok) << r.result.message;
+  System sys(*m);
+  Drift window[10];  // largest |Phi| and |Phi'| in each 10 s of the run
+  double umax = 0;
+  for (std::size_t i = 0; i < r.rec.t.size(); ++i) {
+    for (int b = 0; b < 3; ++b)
+      for (int j = 7; j < 13; ++j) umax = std::max(umax, std::abs(r.rec.y[i][13 * b + j]));
+    const auto [phi, phidot] = sys.constraint_residual(r.rec.t[i], r.rec.y[i].data());
+    Drift& d = window[std::min(9, int(r.rec.t[i] / 10))];
+    d.phi = std::max(d.phi, phi), d.phidot = std::max(d.phidot, phidot);
+  }
+  std::printf("[GGL] slider-crank rtol 1e-6, %ld steps, max |u| %.1f m/s; per 10 s, max |Phi| and |Phi'|:\n",
+              r.stats.steps, umax);
+  Drift half[2];
+  for (int w = 0; w < 10; ++w) {
+    std::printf("  %3d-%3d s: %.1e m  %.1e m/s\n", 10 * w, 10 * w + 10, window[w].phi, window[w].phidot);
+    half[w / 5].phi = std::max(half[w / 5].phi, window[w].phi);
+    half[w / 5].phidot = std::max(half[w / 5].phidot, window[w].phidot);
+  }
+  const double phi = std::max(half[0].phi, half[1].phi), phidot = std::max(half[0].phidot, half[1].phidot);
+  // Newton stops when its last correction is below about a third of the
+  // error weight: Phi and Phi' are left at rtol times the size of the
+  // positions (3 m) and the velocities (max |u|), no projection needed.
+  EXPECT_LT(phi, 3 * rtol * 3);
+  EXPECT_LT(phidot, 3 * rtol * umax);
+  // Not growing: it fluctuates at that level (measured: within a factor of
+  // 20 between 10 s windows, no trend); the second 50 s are no worse than 4
+  // times the first.
+  EXPECT_LT(half[1].phi, 4 * half[0].phi);
+  EXPECT_LT(half[1].phidot, 4 * half[0].phidot);
+}

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "solvers/idas.hpp"
 #include "tests/test_util.hpp"
 
 using namespace offdyn;
@@ -137,4 +138,142 @@ TEST(Idas, StopsAtSwitchesAndGetsTheSnapLoad) {
   const double ref = 1e4 * 9.81 + 0.5 * std::sqrt(5e9 / (1000 - 0.5 * t_peak) * 1e4);
   // Same budget as V7 with rk4 (deck compliance, stiffness change).
   EXPECT_NEAR(peak / ref, 1.0, 2e-3) << "switch events " << run.stats.switch_events;
+}
+
+namespace {
+
+// A chain of n rigid links (1 m, spherical joints, the first pinned to the
+// ground) released horizontally, as bench/bench_chain.cpp.
+std::string chain(int n, const std::string& solver, double t_end, const std::string& first_velocity = "[0, 0, 0]") {
+  std::string s = R"({ "bodies": [)";
+  for (int i = 0; i < n; ++i)
+    s += std::string(i ? "," : "") + R"({ "name": "l)" + std::to_string(i) +
+         R"(", "type": "rigid", "mass": 1, "shape": { "box": [1, 0.05, 0.05] }, "position": [)" +
+         std::to_string(i + 0.5) + ", 0, 0], \"velocity\": " + (i ? std::string("[0, 0, 0]") : first_velocity) + " }";
+  s += R"(], "joints": [)";
+  for (int i = 0; i < n; ++i)
+    s += std::string(i ? "," : "") + R"({ "name": "j)" + std::to_string(i) + R"(", "type": "spherical", "body1": ")" +
+         (i ? "l" + std::to_string(i - 1) : std::string("ground")) + R"(", "body2": "l)" + std::to_string(i) +
+         R"(", "at": [)" + std::to_string(i) + ", 0, 0] }";
+  s += R"(], "analysis": [ { "type": "dynamic", "t_end": )" + std::to_string(t_end) + R"(, "solver": )" + solver +
+       " } ] }";
+  return s;
+}
+
+}  // namespace
+
+// The first link of a double pendulum starts with a velocity along itself,
+// which the joint to the ground forbids. idas projects u onto G u + rate = 0
+// (mass-weighted), then IDACalcIC computes the multipliers and u': they must
+// be those of the index-1 equations (the Schur complement inside System::rhs)
+// and the GGL multipliers mu must vanish.
+TEST(IdasGgl, ConsistentStartFromAnInconsistentVelocity) {
+  const char* solver = R"({ "type": "idas", "rtol": 1e-8, "atol": 1e-10 })";
+  auto m = test::compile_ok(chain(2, solver, 1.0, "[0.7, 0, 0.4]"));
+  ASSERT_TRUE(m);
+  System sys(*m);
+  std::vector<double> y = sys.initial_state();
+  EXPECT_GT(sys.constraint_residual(0, y.data()).second, 0.1);  // inconsistent as given
+  const IdasStart s = idas_consistent_start(sys, y, 0, 0.1, 1e-8, 1e-10);
+  ASSERT_TRUE(s.ok) << s.message;
+  const int ns = sys.size(), mr = s.multipliers;
+  ASSERT_EQ(mr, 6);
+  ASSERT_EQ(int(s.Y.size()), ns + 2 * mr);
+  const auto [phi, phidot] = sys.constraint_residual(0, y.data());
+  EXPECT_LT(phi, 1e-11);
+  EXPECT_LT(phidot, 1e-10);
+  EXPECT_GT(std::abs(y[9]), 0.1);  // the vertical velocity the joint allows is kept
+  for (int i = 0; i < ns; ++i) EXPECT_EQ(s.Y[i], y[i]) << i;
+  // Index-1 reference at the projected state: y' = f(t, y) and the Schur complement's lambda.
+  std::vector<double> yd(ns);
+  sys.rhs(0, y.data(), yd.data());
+  const auto& lambda = sys.constraint_solver()->lambda();
+  double scale = 0;
+  for (int k = 0; k < mr; ++k) scale = std::max(scale, std::abs(lambda[k]));
+  ASSERT_GT(scale, 1.0);
+  for (int k = 0; k < mr; ++k) {
+    EXPECT_NEAR(s.Y[ns + k], lambda[k], 1e-6 * scale) << "lambda " << k;
+    EXPECT_NEAR(s.Y[ns + mr + k], 0.0, 1e-9) << "mu " << k;
+  }
+  for (int i = 0; i < ns; ++i) EXPECT_NEAR(s.Yp[i], yd[i], 1e-6 * (1 + std::abs(yd[i]))) << "y' " << i;
+  // The whole run from the inconsistent start: its first output is the projected state.
+  const auto r = test::integrate(*m, 0.1);
+  ASSERT_TRUE(r.result.ok) << r.result.message;
+  EXPECT_LT(sys.constraint_residual(0, r.rec.y[0].data()).second, 1e-10);
+  for (std::size_t i = 0; i < r.rec.t.size(); ++i) {
+    const auto [p, v] = sys.constraint_residual(r.rec.t[i], r.rec.y[i].data());
+    EXPECT_LT(p, 1e-7) << r.rec.t[i];
+    EXPECT_LT(v, 1e-7) << r.rec.t[i];
+  }
+}
+
+// The iteration matrix of the GGL form is as sparse as the joints: the
+// number of residual evaluations per Jacobian (colours x 13 state
+// components) does not depend on the length of a chain, and the nonzeros
+// grow linearly with it. (The index-1 form had a dense group: 13 N
+// evaluations and N^2 nonzeros.) The timings are in bench/README.md.
+TEST(IdasGgl, IterationMatrixOfAChainIsSparse) {
+  const char* solver = R"({ "type": "idas", "rtol": 1e-6, "atol": 1e-8 })";
+  IdasStart s[2];
+  const int n[2] = {10, 100};
+  for (int i = 0; i < 2; ++i) {
+    auto m = test::compile_ok(chain(n[i], solver, 0.1));
+    ASSERT_TRUE(m);
+    System sys(*m);
+    std::vector<double> y = sys.initial_state();
+    s[i] = idas_consistent_start(sys, y, 0, 0.1, 1e-6, 1e-8);
+    ASSERT_TRUE(s[i].ok) << s[i].message;
+    EXPECT_EQ(s[i].redundant_rows, 0);
+  }
+  std::printf("[GGL] chain 10 / 100 links: %d / %d evaluations per Jacobian, %ld / %ld nonzeros\n",
+              s[0].jacobian_groups, s[1].jacobian_groups, s[0].jacobian_nonzeros, s[1].jacobian_nonzeros);
+  EXPECT_EQ(s[0].jacobian_groups, s[1].jacobian_groups);
+  EXPECT_LE(s[1].jacobian_groups, 5 * 13);
+  const double per_body[2] = {double(s[0].jacobian_nonzeros) / n[0], double(s[1].jacobian_nonzeros) / n[1]};
+  EXPECT_NEAR(per_body[1] / per_body[0], 1.0, 0.1);
+  // And the 100-link chain runs (the index-1 form took 47 s for 0.5 s of it).
+  auto m = test::compile_ok(chain(100, solver, 0.2));
+  ASSERT_TRUE(m);
+  const auto r = test::integrate(*m, 0.1);
+  ASSERT_TRUE(r.result.ok) << r.result.message;
+  EXPECT_LE(r.stats.rhs_evaluations, r.stats.steps * 4 + r.stats.jacobians * (s[1].jacobian_groups + 1) + 100);
+}
+
+// A door on two hinges on one axis: 10 constraint rows where 5 would do, so
+// G is rank-deficient and the GGL iteration matrix singular. idas takes the
+// 5 dependent rows out (a rank-revealing QR of G^T at the start) and must
+// swing the door as dopri5 does (whose Schur complement is regularised).
+TEST(IdasGgl, RedundantJointsAreTakenOut) {
+  auto scene = [](const std::string& solver) {
+    return R"({ "gravity": [0, -9.81, 0],
+      "bodies": [ { "name": "door", "type": "rigid", "mass": 10, "inertia": [1, 1, 1], "position": [0.5, 0, 0.5] } ],
+      "joints": [ { "name": "h1", "type": "revolute", "body1": "ground", "body2": "door", "at": [0, 0, 0], "axis": [0, 0, 1] },
+                  { "name": "h2", "type": "revolute", "body1": "ground", "body2": "door", "at": [0, 0, 1], "axis": [0, 0, 1] } ],
+      "analysis": [ { "type": "dynamic", "t_end": 1, "solver": )" + solver + " } ] }";
+  };
+  auto mi = test::compile_ok(scene(R"({ "type": "idas", "rtol": 1e-8, "atol": 1e-10 })"));
+  auto md = test::compile_ok(scene(R"({ "type": "dopri5", "rtol": 1e-10, "atol": 1e-12 })"));
+  ASSERT_TRUE(mi && md);
+  {
+    System sys(*mi);
+    std::vector<double> y = sys.initial_state();
+    const IdasStart s = idas_consistent_start(sys, y, 0, 0.1, 1e-8, 1e-10);
+    ASSERT_TRUE(s.ok) << s.message;
+    EXPECT_EQ(s.multipliers, 10);
+    EXPECT_EQ(s.redundant_rows, 5);
+  }
+  const auto ri = test::integrate(*mi, 0.05), rd = test::integrate(*md, 0.05);
+  ASSERT_TRUE(ri.result.ok) << ri.result.message;
+  ASSERT_TRUE(rd.result.ok) << rd.result.message;
+  System sys(*mi);
+  double lowest = 0;
+  for (std::size_t i = 0; i < ri.rec.t.size(); ++i) {
+    EXPECT_NEAR(ri.rec.y[i][0], rd.rec.y[i][0], 1e-6) << ri.rec.t[i];  // the door's centre
+    EXPECT_NEAR(ri.rec.y[i][1], rd.rec.y[i][1], 1e-6) << ri.rec.t[i];
+    const auto [phi, phidot] = sys.constraint_residual(ri.rec.t[i], ri.rec.y[i].data());
+    EXPECT_LT(phi, 1e-8) << ri.rec.t[i];  // the rows taken out hold too
+    EXPECT_LT(phidot, 1e-7) << ri.rec.t[i];
+    lowest = std::min(lowest, ri.rec.y[i][1]);
+  }
+  EXPECT_LT(lowest, -0.45);  // it swings through the bottom (0.5 m below the hinge line)
 }
