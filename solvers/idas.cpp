@@ -641,6 +641,10 @@ class Idas : public Integrator {
         // switch (it is a kink anyway: BDF history across it is of little use)
         // masks a function that is zero at the start instead. The forces are
         // continuous at a kink, so (y, y') stays consistent.
+        // TODO(row_enabled): where a switch turns constraint rows on or off
+        // (ConstraintSolver::row_enabled), the DAE itself changes here: project
+        // onto the rows now on and rerun IDACalcIC (as in start()) before going
+        // on, since lambda, mu and u' jump.
         long s = 0, e = 0;
         IDAGetNumSteps(run.mem, &s);
         IDAGetNumErrTestFails(run.mem, &e);
