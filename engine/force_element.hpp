@@ -5,6 +5,7 @@
 // must not allocate.
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/body.hpp"
@@ -102,6 +103,11 @@ class ForceElement {
   virtual std::vector<ChannelSpec> channels() const = 0;
   // Bodies whose state the element reads (sparsity for implicit solvers).
   virtual std::vector<int> bodies() const = 0;
+  // Pairs of bodies() whose loads depend on each other's state. Empty (the
+  // default): every pair. An element over many bodies that couples only
+  // neighbours (a line's SDEs) lists them, so that the iteration matrix of an
+  // implicit solver stays sparse instead of dense over all its bodies.
+  virtual std::vector<std::pair<int, int>> couplings() const { return {}; }
   // Switch functions whose sign changes where the element's law has a kink
   // (slack/taut, contact made/lost, gap closed/open): idas finds their roots
   // so that no step straddles a kink.

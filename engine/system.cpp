@@ -1,5 +1,6 @@
 #include "engine/system.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace offdyn {
@@ -21,10 +22,11 @@ System::System(const Model& model) : model_(model) {
     added_world_.assign(model.bodies.size(), Mat6::Zero());
     added_u_ = minv_ = added_world_;
     added_used_.assign(model.bodies.size(), 0);
+    minv_used_ = added_used_;
   }
   if (!model.constraints.empty()) {
     constraints_ = std::make_unique<ConstraintSolver>(model);
-    if (has_added_mass()) constraints_->set_mass_inverse(minv_.data(), added_used_.data());
+    if (has_added_mass()) constraints_->set_mass_inverse(minv_.data(), minv_used_.data());
     const int nu = constraints_->velocity_size();
     u_.assign(nu, 0.0), acc_.assign(nu, 0.0), du_.assign(nu, 0.0), res_.assign(constraints_->rows(), 0.0);
   }
@@ -103,10 +105,10 @@ void System::kinematics(double t, const double* y) {
   }
 }
 
-void System::static_forces(double t, const double* y, double* f) {
+void System::static_forces(double t, const double* y, double* f, bool mass_inverse) {
   kinematics(t, y);
   apply_loads(t);
-  if (has_added_mass()) compute_added_mass(t);  // for implicit solvers' residuals
+  if (has_added_mass()) compute_added_mass(t, mass_inverse);  // for implicit solvers' residuals
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     const BodyDef& b = model_.bodies[i];
     if (!b.dynamic()) continue;
@@ -133,7 +135,7 @@ void System::apply_loads(double t) {
 
 // M + Ma in velocity coordinates (v world, omega body): T^T Ma T with
 // T = diag(I, R), since the world angular acceleration is R omega_body'.
-void System::compute_added_mass(double t) {
+void System::compute_added_mass(double t, bool invert) {
   std::fill(added_used_.begin(), added_used_.end(), 0);
   for (std::size_t b = 0; b < model_.bodies.size(); ++b)
     if (model_.bodies[b].dynamic()) added_world_[b].setZero();
@@ -163,6 +165,7 @@ void System::compute_added_mass(double t) {
     } else {
       M.topLeftCorner<3, 3>() = body.mass * Mat3::Identity() + Au.topLeftCorner<3, 3>();
     }
+    if (!invert) continue;  // the 6x6 inverses were most of an implicit residual's cost
     if (body.kind == BodyKind::Rigid) {
       minv_[b] = M.inverse();
     } else {
@@ -170,6 +173,8 @@ void System::compute_added_mass(double t) {
       minv_[b].topLeftCorner<3, 3>() = M.topLeftCorner<3, 3>().inverse();
     }
   }
+  // Which bodies minv_ holds, for the constraint solver (copied in place: it keeps the pointer).
+  if (invert) std::copy(added_used_.begin(), added_used_.end(), minv_used_.begin());
 }
 
 void System::add_added_mass_times(const double* acc, double* r) const {

@@ -44,7 +44,10 @@ class System {
 
   // Statics: generalised forces f(q) per velocity coordinate (force world,
   // moment body axes for rigid bodies) with the current gravity scale.
-  void static_forces(double t, const double* y, double* f);
+  // mass_inverse = false skips inverting M + Ma per body (a residual needs
+  // only Ma, for add_added_mass_times); the joints' mass-weighted projection
+  // then keeps the inverse of the last evaluation that made one.
+  void static_forces(double t, const double* y, double* f, bool mass_inverse = true);
   void set_gravity_scale(double s) { gravity_scale_ = s; }
   // Moves the positions in y by scale * dq, dq in velocity coordinates (dr world;
   // a rotation vector in body axes, applied as q <- q exp(dtheta)).
@@ -69,7 +72,7 @@ class System {
   void kinematics(double t, const double* y);
   void apply_loads(double t);
   void gather_velocities(const double* y);
-  void compute_added_mass(double t);
+  void compute_added_mass(double t, bool invert = true);
   void normalise_quaternions(double* y) const;
   const Model& model_;
   std::unique_ptr<ConstraintSolver> constraints_;
@@ -86,6 +89,7 @@ class System {
   std::vector<const ForceElement*> added_elements_;
   std::vector<Mat6> added_world_, added_u_, minv_;
   std::vector<char> added_used_;
+  std::vector<char> minv_used_;  // added_used_ of the last evaluation that inverted (minv_)
 };
 
 }  // namespace offdyn

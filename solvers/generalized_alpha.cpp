@@ -37,6 +37,7 @@ class GeneralizedAlpha : public Integrator {
                               OutputSink& sink, SolverStats& stats) override {
     setup(sys);
     const long rhs0 = sys.rhs_count();
+    residuals_ = 0, diverged_ = false;
     // Joints close to 1e-10 of the model's size (round-off of positions of a
     // 1000 m line is ~1e-13 of 700 m; an absolute 1e-10 m could never be met).
     size_ = 1;
@@ -60,47 +61,13 @@ class GeneralizedAlpha : public Integrator {
     x_.assign(n, 0), r_.assign(n, 0), rp_.assign(n, 0);
     const auto times = output_times(t0, t_end, dt_out);
     sink.sample(t0, y.data());
-    double h_factored = -1;
+    h_factored_ = -1;
     for (std::size_t j = 1; j < times.size(); ++j) {
       const double span = times[j] - times[j - 1];
       const long steps = std::max(1L, long(std::ceil(span / dt_ - 1e-9)));
       const double h = span / steps;
-      for (long s = 0; s < steps; ++s) {
-        const double t1 = times[j - 1] + (s + 1) * h;
-        bool converged = false;
-        for (int attempt = 0; attempt < 2 && !converged; ++attempt) {
-          // Predictor a_{n+1} = a_n; a retry starts from it again with a fresh matrix.
-          for (int i = 0; i < nu; ++i) x_[i] = v_[i] + 0.5 * h * a_[i];
-          for (int k = 0; k < m; ++k) x_[nu + k] = lam_[k];
-          if (attempt == 1 || h != h_factored) {
-            if (!jacobian(sys, y, t1, h)) return fail(sys, rhs0, stats, t1, "the iteration matrix is singular");
-            ++stats.jacobians;
-            h_factored = h;
-          }
-          converged = newton(sys, y, t1, h);
-        }
-        if (!converged) {
-          std::ostringstream msg;
-          msg << "Newton did not converge at t = " << t1 << " s (h = " << h << ")";
-          return fail(sys, rhs0, stats, t1, msg.str());
-        }
-        // Accept: q, v, a, vd, lambda at n+1.
-        step_state(h);
-        std::vector<double>& yn = ytrial_;
-        set_state(sys, yn, y, h);
-        y = yn;
-        a_ = a1_, vd_ = vd1_;
-        for (int k = 0; k < m; ++k) lam_[k] = x_[nu + k];
-        sys.project(t1, y.data());
-        sys.get_velocities(y.data(), v_.data());
-        ++stats.steps;
-        const std::string bad = sys.check(y.data());
-        if (!bad.empty()) {
-          std::ostringstream msg;
-          msg << "diverged at t = " << t1 << " s (step " << stats.steps << "): " << bad;
-          return fail(sys, rhs0, stats, t1, msg.str());
-        }
-      }
+      for (long s = 0; s < steps; ++s)
+        if (!advance(sys, y, times[j - 1] + s * h, h, 0, stats)) return fail(sys, rhs0, stats, fail_t_, failure_);
       sink.sample(times[j], y.data());
     }
     stats.rhs_evaluations = sys.rhs_count() - rhs0 + residuals_;
@@ -126,7 +93,11 @@ class GeneralizedAlpha : public Integrator {
       for (int a : bs)
         for (int c : bs) adj[a].insert(c);
     };
-    for (const auto& f : model.forces) link(f->bodies());
+    for (const auto& f : model.forces) {
+      const auto pairs = f->couplings();
+      if (pairs.empty()) link(f->bodies());
+      for (const auto& [a, b] : pairs) link({a, b});
+    }
     std::vector<std::vector<int>> crows(nb);  // constraint rows touching each body
     std::vector<std::pair<int, int>> row_bodies(m_);
     int row = 0;
@@ -212,6 +183,67 @@ class GeneralizedAlpha : public Integrator {
     return int(std::lower_bound(inner + b, inner + e, r) - inner);
   }
 
+  // One step of h from t0. When Newton fails even with fresh matrices, the
+  // step is split into two of h/2 (down to h / 2^kMaxHalvings); the next
+  // step is the full h again. Divergence of the state is not retried.
+  bool advance(System& sys, std::vector<double>& y, double t0, double h, int depth, SolverStats& stats) {
+    if (step(sys, y, t0 + h, h, stats)) return true;
+    if (diverged_ || depth == kMaxHalvings) return false;
+    ++stats.rejected_steps;
+    return advance(sys, y, t0, 0.5 * h, depth + 1, stats) &&
+           advance(sys, y, t0 + 0.5 * h, 0.5 * h, depth + 1, stats);
+  }
+
+  // Solves the step to t1 and accepts it; false (and failure_) when Newton
+  // fails or the state diverges (diverged_).
+  bool step(System& sys, std::vector<double>& y, double t1, double h, SolverStats& stats) {
+    const int nu = nu_, m = m_;
+    fail_t_ = t1;
+    // Predictor a_{n+1} = a_n.
+    for (int i = 0; i < nu; ++i) x_[i] = v_[i] + 0.5 * h * a_[i];
+    for (int k = 0; k < m; ++k) x_[nu + k] = lam_[k];
+    // The matrix scales with 1/h^2: rebuild it for a new h (not for the
+    // round-off of span / steps, which differs between output intervals).
+    if (std::abs(h - h_factored_) > 1e-9 * h && !refresh(sys, y, t1, h, stats)) {
+      failure_ = "the iteration matrix is singular";
+      return false;
+    }
+    if (!newton(sys, y, t1, h, stats)) {
+      std::ostringstream msg;
+      msg << "Newton did not converge at t = " << t1 << " s (h = " << h << ", " << kMaxHalvings
+          << " halvings of dt)";
+      failure_ = msg.str();
+      return false;
+    }
+    // Accept: q, v, a, vd, lambda at n+1.
+    step_state(h);
+    std::vector<double>& yn = ytrial_;
+    set_state(sys, yn, y, h);
+    y = yn;
+    a_ = a1_, vd_ = vd1_;
+    for (int k = 0; k < m; ++k) lam_[k] = x_[nu + k];
+    sys.project(t1, y.data());
+    sys.get_velocities(y.data(), v_.data());
+    ++stats.steps;
+    const std::string bad = sys.check(y.data());
+    if (!bad.empty()) {
+      std::ostringstream msg;
+      msg << "diverged at t = " << t1 << " s (step " << stats.steps << "): " << bad;
+      failure_ = msg.str();
+      diverged_ = true;
+      return false;
+    }
+    return true;
+  }
+
+  // A new iteration matrix at the current iterate x_.
+  bool refresh(System& sys, const std::vector<double>& y, double t1, double h, SolverStats& stats) {
+    ++stats.jacobians;
+    const bool ok = jacobian(sys, y, t1, h);
+    h_factored_ = ok ? h : -1;
+    return ok;
+  }
+
   // a1, v1, vd1 from the unknown dq (x_ head) for step h.
   void step_state(double h) {
     a1_.resize(nu_), v1_.resize(nu_), vd1_.resize(nu_);
@@ -232,7 +264,7 @@ class GeneralizedAlpha : public Integrator {
     ++residuals_;
     step_state(h);
     set_state(sys, ytrial_, y, h);
-    sys.static_forces(t1, ytrial_.data(), r.data());  // r = f, then the residual below
+    sys.static_forces(t1, ytrial_.data(), r.data(), false);  // r = f, then the residual below
     const Model& model = sys.model();
     for (std::size_t b = 0; b < model.bodies.size(); ++b) {
       const BodyDef& body = model.bodies[b];
@@ -279,9 +311,19 @@ class GeneralizedAlpha : public Integrator {
     return lu_.factor(A_);
   }
 
-  bool newton(System& sys, const std::vector<double>& y, double t1, double h) {
+  // Modified Newton: the matrix is kept over steps while the corrections
+  // contract fast. Their ratio theta estimates the contraction rate; when it
+  // says that more than kIterationsAhead further iterations would be needed
+  // (a node touching or leaving the seabed, motion since the matrix was
+  // made), the matrix is rebuilt at the current iterate, up to kMaxRefreshes
+  // times per step. A matrix from the first step alone converged at
+  // theta ~ 0.86 on the line of bench/scenes/line_heave.json, and not at all
+  // once touchdown nodes landed.
+  bool newton(System& sys, const std::vector<double>& y, double t1, double h, SolverStats& stats) {
     const int n = nu_ + m_;
-    for (int it = 0; it < 25; ++it) {
+    double prev = 0;
+    int refreshes = 0;
+    for (int it = 0; it < kMaxIterations; ++it) {
       residual(sys, y, t1, h, r_);
       for (int i = 0; i < n; ++i) r_[i] = -r_[i];
       if (!lu_.solve(r_.data())) return false;
@@ -293,15 +335,27 @@ class GeneralizedAlpha : public Integrator {
       for (int i = 0; i < nu_; ++i) amax = std::max(amax, std::abs(a_[i]));
       for (int i = 0; i < nu_; ++i) norm = std::max(norm, std::abs(r_[i]) / (beta_ * h) / (tol_ * (1 + amax)));
       if (!std::isfinite(norm)) return false;
-      if (norm < 1) {
-        if (!m_) return true;
-        residual(sys, y, t1, h, rp_);
-        double phi = 0;
-        for (int k = 0; k < m_; ++k) phi = std::max(phi, std::abs(rp_[nu_ + k]) * beta_ * h * h);
-        if (phi < 1e-10 * size_) return true;
+      const double theta = prev > 0 ? norm / prev : 0;
+      prev = norm;
+      // A linearly converging iteration is still about theta / (1 - theta)
+      // times its last correction away from its limit.
+      const double left = theta <= 0.5 ? norm : theta < 1 ? norm * theta / (1 - theta) : INFINITY;
+      if (left < 1 && constraints_met(sys, y, t1, h)) return true;
+      const bool slow = theta >= 1 || (theta > 0 && std::log(norm) > kIterationsAhead * -std::log(theta));
+      if (slow) {
+        if (refreshes == kMaxRefreshes || !refresh(sys, y, t1, h, stats)) return false;
+        ++refreshes;
       }
     }
     return false;
+  }
+
+  bool constraints_met(System& sys, const std::vector<double>& y, double t1, double h) {
+    if (!m_) return true;
+    residual(sys, y, t1, h, rp_);
+    double phi = 0;
+    for (int k = 0; k < m_; ++k) phi = std::max(phi, std::abs(rp_[nu_ + k]) * beta_ * h * h);
+    return phi < 1e-10 * size_;
   }
 
   IntegrationResult fail(System& sys, long rhs0, SolverStats& stats, double t, const std::string& msg) {
@@ -312,6 +366,11 @@ class GeneralizedAlpha : public Integrator {
   double dt_, rho_, tol_, am_, af_, gamma_, beta_;
   double size_ = 1;  // largest body distance from the origin at the start
   const double eps_ = 1e-7;
+  static constexpr int kMaxIterations = 25, kMaxRefreshes = 3, kMaxHalvings = 5;
+  static constexpr double kIterationsAhead = 4;
+  double h_factored_ = -1, fail_t_ = 0;
+  bool diverged_ = false;
+  std::string failure_;
   int nu_ = 0, m_ = 0;
   long residuals_ = 0;
   std::vector<std::vector<int>> groups_, col_rows_, index_;
