@@ -338,8 +338,9 @@ class GeneralizedAlpha : public Integrator {
       const double theta = prev > 0 ? norm / prev : 0;
       prev = norm;
       // A linearly converging iteration is still about theta / (1 - theta)
-      // times its last correction away from its limit.
-      const double left = theta <= 0.5 ? norm : theta < 1 ? norm * theta / (1 - theta) : INFINITY;
+      // times its last correction away from its limit. (theta >= 1 below the
+      // tolerance is round-off, not divergence.)
+      const double left = theta > 0.5 && theta < 1 ? norm * theta / (1 - theta) : norm;
       if (left < 1 && constraints_met(sys, y, t1, h)) return true;
       const bool slow = theta >= 1 || (theta > 0 && std::log(norm) > kIterationsAhead * -std::log(theta));
       if (slow) {

@@ -67,7 +67,11 @@ INSTANTIATE_TEST_SUITE_P(AllSolvers, V2_Pendulum,
                                           testing::Values(R"JSON({ "type": "rk4", "dt": 1e-3 })JSON",
                                                           R"JSON({ "type": "dopri5", "rtol": 1e-10, "atol": 1e-12 })JSON",
                                                           R"JSON({ "type": "idas", "rtol": 1e-10, "atol": 1e-12 })JSON",
-                                                          R"JSON({ "type": "generalized_alpha", "dt": 2e-4, "rho_inf": 0.9 })JSON")));
+                                                          // 35 000 steps of Newton errors up to the default
+                                                          // 1e-6 (1 + |a|) add up to ~1e-5 of the period; the
+                                                          // 2e-6 check needs them smaller (the matrix is no
+                                                          // longer rebuilt at every output time).
+                                                          R"JSON({ "type": "generalized_alpha", "dt": 2e-4, "rho_inf": 0.9, "newton_tolerance": 1e-8 })JSON")));
 
 namespace {
 

@@ -138,3 +138,23 @@ TEST(Idas, StopsAtSwitchesAndGetsTheSnapLoad) {
   // Same budget as V7 with rk4 (deck compliance, stiffness change).
   EXPECT_NEAR(peak / ref, 1.0, 2e-3) << "switch events " << run.stats.switch_events;
 }
+
+TEST(GeneralizedAlpha, NewtonFollowsAContactThatIsMadeAndLost) {
+  // A mass dropped 5 cm onto a plane whose stiffness is beyond the free
+  // flight's iteration matrix (k beta h^2 / m = 3: the first step's matrix
+  // diverges, rate ~3, once the point penetrates), bouncing to rest. The
+  // matrix must be rebuilt when the contact closes or opens.
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, -9.81],
+    "bodies": [ { "name": "m", "type": "point_mass", "mass": 1, "position": [0, 0, 0.05] } ],
+    "forces": [ { "name": "floor", "type": "contact", "body": "m", "points": [[0, 0, 0]],
+                  "surface": { "body": "ground" }, "stiffness": 1e5, "damping": 316 } ],
+    "analysis": [ { "type": "dynamic", "t_end": 2, "solver": { "type": "generalized_alpha", "dt": 0.01, "rho_inf": 0.5 } } ] })");
+  ASSERT_TRUE(m);
+  const auto run = test::integrate(*m, 0.1);
+  ASSERT_TRUE(run.result.ok) << run.result.message;
+  EXPECT_GT(run.stats.jacobians, 1);
+  // At rest on the spring: z = -m g / k (the damping, half of critical, and
+  // rho_inf = 0.5 for a contact shorter than two steps have stopped the
+  // bounce long before t = 2 s); Newton's tolerance is 1e-6.
+  EXPECT_NEAR(run.rec.y.back()[2], -9.81e-5, 1e-3 * 9.81e-5);
+}
