@@ -1,7 +1,8 @@
 // `seabed`: points of a body on the flat seabed of the environment (at the
 // water depth). Each point stands for `length` metres of line: normal force
 // (k delta + c delta') l while it penetrates (never pulling; the spring starts
-// C1-smooth over the first 0.1 mm, k (delta - 0.05 mm) beyond), and Coulomb
+// C1-smooth over the first 0.1 mm, k (delta - 0.05 mm) beyond, and the
+// damping grows linearly from 0 to c over the same 0.1 mm), and Coulomb
 // friction with separate coefficients along and across the line's axis,
 // on the friction ellipse and regularised (viscous) below the slip velocity:
 //   F_t = -N (mu_a^2 v_a e_a + mu_l^2 v_l e_l) / sqrt(mu_a^2 v_a^2 + mu_l^2 v_l^2) * |v| / sqrt(|v|^2 + v_slip^2),
@@ -37,7 +38,12 @@ class Seabed : public ForceElement, public SeabedSpec {
       // C1 start over the first kSmooth of penetration: a Newton iteration
       // would cycle at the kink of k * max(0, pen) (nodes touching and lifting).
       const double spring = pen < kSmooth ? k * pen * pen / (2 * kSmooth) : k * (pen - 0.5 * kSmooth);
-      const double N = std::max(0.0, (spring - c * v.z()) * length);
+      // The damping comes in over the same kSmooth: c v at the instant of
+      // touch would be a jump of the force, across which Newton cycles (a
+      // generalized_alpha run of line_heave with c > 0 failed at the first
+      // landing even at h = 0.3 ms with newton_tolerance 1e-8).
+      const double damper = pen < kSmooth ? c * pen / kSmooth : c;
+      const double N = std::max(0.0, (spring - damper * v.z()) * length);
       if (N == 0) continue;
       const double va = v.dot(ea), vl = v.dot(el);
       const double w = std::sqrt(mu_a * mu_a * va * va + mu_l * mu_l * vl * vl);
