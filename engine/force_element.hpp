@@ -5,6 +5,7 @@
 // must not allocate.
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/body.hpp"

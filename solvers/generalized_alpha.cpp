@@ -18,6 +18,7 @@
 
 #include "engine/integrator.hpp"
 #include "engine/system.hpp"
+#include "solvers/newton_pattern.hpp"
 #include "solvers/solvers.hpp"
 #include "solvers/sparse_lu.hpp"
 
@@ -37,6 +38,7 @@ class GeneralizedAlpha : public Integrator {
                               OutputSink& sink, SolverStats& stats) override {
     setup(sys);
     const long rhs0 = sys.rhs_count();
+    residuals_ = 0, diverged_ = false;
     // Joints close to 1e-10 of the model's size (round-off of positions of a
     // 1000 m line is ~1e-13 of 700 m; an absolute 1e-10 m could never be met).
     size_ = 1;
@@ -60,47 +62,13 @@ class GeneralizedAlpha : public Integrator {
     x_.assign(n, 0), r_.assign(n, 0), rp_.assign(n, 0);
     const auto times = output_times(t0, t_end, dt_out);
     sink.sample(t0, y.data());
-    double h_factored = -1;
+    h_factored_ = -1;
     for (std::size_t j = 1; j < times.size(); ++j) {
       const double span = times[j] - times[j - 1];
       const long steps = std::max(1L, long(std::ceil(span / dt_ - 1e-9)));
       const double h = span / steps;
-      for (long s = 0; s < steps; ++s) {
-        const double t1 = times[j - 1] + (s + 1) * h;
-        bool converged = false;
-        for (int attempt = 0; attempt < 2 && !converged; ++attempt) {
-          // Predictor a_{n+1} = a_n; a retry starts from it again with a fresh matrix.
-          for (int i = 0; i < nu; ++i) x_[i] = v_[i] + 0.5 * h * a_[i];
-          for (int k = 0; k < m; ++k) x_[nu + k] = lam_[k];
-          if (attempt == 1 || h != h_factored) {
-            if (!jacobian(sys, y, t1, h)) return fail(sys, rhs0, stats, t1, "the iteration matrix is singular");
-            ++stats.jacobians;
-            h_factored = h;
-          }
-          converged = newton(sys, y, t1, h);
-        }
-        if (!converged) {
-          std::ostringstream msg;
-          msg << "Newton did not converge at t = " << t1 << " s (h = " << h << ")";
-          return fail(sys, rhs0, stats, t1, msg.str());
-        }
-        // Accept: q, v, a, vd, lambda at n+1.
-        step_state(h);
-        std::vector<double>& yn = ytrial_;
-        set_state(sys, yn, y, h);
-        y = yn;
-        a_ = a1_, vd_ = vd1_;
-        for (int k = 0; k < m; ++k) lam_[k] = x_[nu + k];
-        sys.project(t1, y.data());
-        sys.get_velocities(y.data(), v_.data());
-        ++stats.steps;
-        const std::string bad = sys.check(y.data());
-        if (!bad.empty()) {
-          std::ostringstream msg;
-          msg << "diverged at t = " << t1 << " s (step " << stats.steps << "): " << bad;
-          return fail(sys, rhs0, stats, t1, msg.str());
-        }
-      }
+      for (long s = 0; s < steps; ++s)
+        if (!advance(sys, y, times[j - 1] + s * h, h, 0, stats)) return fail(sys, rhs0, stats, fail_t_, failure_);
       sink.sample(times[j], y.data());
     }
     stats.rhs_evaluations = sys.rhs_count() - rhs0 + residuals_;
@@ -114,94 +82,15 @@ class GeneralizedAlpha : public Integrator {
   }
 
  private:
-  // Structure of the Newton system: colours of the dq columns and the pattern.
+  // Structure of the Newton system: colours of the dq columns and the
+  // pattern (shared with the static solver).
   void setup(System& sys) {
-    const Model& model = sys.model();
-    nu_ = sys.velocity_size();
-    m_ = sys.constraint_solver() ? sys.constraint_solver()->rows() : 0;
-    const int nb = int(model.bodies.size()), n = nu_ + m_;
-    std::vector<std::set<int>> adj(nb);  // bodies whose residual rows a body's dq reaches
-    for (int b = 0; b < nb; ++b) adj[b].insert(b);
-    auto link = [&](const std::vector<int>& bs) {
-      for (int a : bs)
-        for (int c : bs) adj[a].insert(c);
-    };
-    for (const auto& f : model.forces)
-      for (const auto& g : f->coupled_bodies()) link(g);
-    std::vector<std::vector<int>> crows(nb);  // constraint rows touching each body
-    std::vector<std::pair<int, int>> row_bodies(m_);
-    int row = 0;
-    for (const auto& c : model.constraints) {
-      link({c->body1, c->body2});
-      for (int r = 0; r < c->rows(); ++r, ++row) {
-        crows[c->body1].push_back(nu_ + row), crows[c->body2].push_back(nu_ + row);
-        row_bodies[row] = {c->body1, c->body2};
-      }
-    }
-    // Rows reached by each body's columns; greedy colouring of conflicts.
-    std::vector<std::vector<int>> rows_of(nb);
-    for (int c = 0; c < nb; ++c) {
-      if (!model.bodies[c].dynamic()) continue;
-      std::set<int> rows;
-      for (int b : adj[c]) {
-        if (!model.bodies[b].dynamic()) continue;
-        const int sz = model.bodies[b].kind == BodyKind::Rigid ? 6 : 3;
-        for (int i = 0; i < sz; ++i) rows.insert(sys.velocity_offset(b) + i);
-      }
-      rows.insert(crows[c].begin(), crows[c].end());
-      rows_of[c].assign(rows.begin(), rows.end());
-    }
-    std::vector<int> colour(nb, -1);
-    std::vector<std::set<int>> rows_in_colour;
-    for (int c = 0; c < nb; ++c) {
-      if (!model.bodies[c].dynamic()) continue;
-      int k = 0;
-      for (;; ++k) {
-        if (k == int(rows_in_colour.size())) rows_in_colour.emplace_back();
-        bool clash = false;
-        for (int r : rows_of[c]) clash |= rows_in_colour[k].count(r) > 0;
-        if (!clash) break;
-      }
-      colour[c] = k;
-      rows_in_colour[k].insert(rows_of[c].begin(), rows_of[c].end());
-    }
-    groups_.clear();
-    col_rows_.assign(n, {});
-    std::vector<Eigen::Triplet<double>> trip;
-    for (int c = 0; c < nb; ++c) {
-      if (!model.bodies[c].dynamic()) continue;
-      const int sz = model.bodies[c].kind == BodyKind::Rigid ? 6 : 3;
-      for (int i = 0; i < sz; ++i) {
-        const int col = sys.velocity_offset(c) + i;
-        col_rows_[col] = rows_of[c];
-        for (int r : rows_of[c]) trip.emplace_back(r, col, 0.0);
-      }
-    }
-    for (std::size_t k = 0; k < rows_in_colour.size(); ++k)
-      for (int i = 0; i < 6; ++i) {
-        std::vector<int> cols;
-        for (int c = 0; c < nb; ++c)
-          if (colour[c] == int(k) && i < (model.bodies[c].kind == BodyKind::Rigid ? 6 : 3))
-            cols.push_back(sys.velocity_offset(c) + i);
-        if (!cols.empty()) groups_.push_back(cols);
-      }
-    for (int k = 0; k < m_; ++k) {  // multiplier columns: rows of the constraint's dynamic bodies
-      std::set<int> rows;
-      for (int b : {row_bodies[k].first, row_bodies[k].second}) {
-        if (!model.bodies[b].dynamic()) continue;
-        const int sz = model.bodies[b].kind == BodyKind::Rigid ? 6 : 3;
-        for (int i = 0; i < sz; ++i) rows.insert(sys.velocity_offset(b) + i);
-      }
-      col_rows_[nu_ + k].assign(rows.begin(), rows.end());
-      for (int r : rows) trip.emplace_back(r, nu_ + k, 0.0);
-    }
-    for (int i = 0; i < n; ++i) trip.emplace_back(i, i, 0.0);  // KLU wants the diagonal in the pattern
-    A_.resize(n, n);
-    A_.setFromTriplets(trip.begin(), trip.end());
-    A_.makeCompressed();
-    index_.assign(n, {});
-    for (int col = 0; col < n; ++col)
-      for (int r : col_rows_[col]) index_[col].push_back(value_index(r, col));
+    NewtonPattern P(sys);
+    nu_ = P.nu, m_ = P.m;
+    groups_ = std::move(P.groups);
+    col_rows_ = std::move(P.col_rows);
+    index_ = std::move(P.index);
+    A_ = std::move(P.A);
     unit_.assign(m_, 0.0);
     gt_.assign(nu_, 0.0);
     ytrial_.resize(sys.size());
@@ -211,6 +100,67 @@ class GeneralizedAlpha : public Integrator {
     const int* inner = A_.innerIndexPtr();
     const int b = A_.outerIndexPtr()[c], e = A_.outerIndexPtr()[c + 1];
     return int(std::lower_bound(inner + b, inner + e, r) - inner);
+  }
+
+  // One step of h from t0. When Newton fails even with fresh matrices, the
+  // step is split into two of h/2 (down to h / 2^kMaxHalvings); the next
+  // step is the full h again. Divergence of the state is not retried.
+  bool advance(System& sys, std::vector<double>& y, double t0, double h, int depth, SolverStats& stats) {
+    if (step(sys, y, t0 + h, h, stats)) return true;
+    if (diverged_ || depth == kMaxHalvings) return false;
+    ++stats.rejected_steps;
+    return advance(sys, y, t0, 0.5 * h, depth + 1, stats) &&
+           advance(sys, y, t0 + 0.5 * h, 0.5 * h, depth + 1, stats);
+  }
+
+  // Solves the step to t1 and accepts it; false (and failure_) when Newton
+  // fails or the state diverges (diverged_).
+  bool step(System& sys, std::vector<double>& y, double t1, double h, SolverStats& stats) {
+    const int nu = nu_, m = m_;
+    fail_t_ = t1;
+    // Predictor a_{n+1} = a_n.
+    for (int i = 0; i < nu; ++i) x_[i] = v_[i] + 0.5 * h * a_[i];
+    for (int k = 0; k < m; ++k) x_[nu + k] = lam_[k];
+    // The matrix scales with 1/h^2: rebuild it for a new h (not for the
+    // round-off of span / steps, which differs between output intervals).
+    if (std::abs(h - h_factored_) > 1e-9 * h && !refresh(sys, y, t1, h, stats)) {
+      failure_ = "the iteration matrix is singular";
+      return false;
+    }
+    if (!newton(sys, y, t1, h, stats)) {
+      std::ostringstream msg;
+      msg << "Newton did not converge at t = " << t1 << " s (h = " << h << ", " << kMaxHalvings
+          << " halvings of dt)";
+      failure_ = msg.str();
+      return false;
+    }
+    // Accept: q, v, a, vd, lambda at n+1.
+    step_state(h);
+    std::vector<double>& yn = ytrial_;
+    set_state(sys, yn, y, h);
+    y = yn;
+    a_ = a1_, vd_ = vd1_;
+    for (int k = 0; k < m; ++k) lam_[k] = x_[nu + k];
+    sys.project(t1, y.data());
+    sys.get_velocities(y.data(), v_.data());
+    ++stats.steps;
+    const std::string bad = sys.check(y.data());
+    if (!bad.empty()) {
+      std::ostringstream msg;
+      msg << "diverged at t = " << t1 << " s (step " << stats.steps << "): " << bad;
+      failure_ = msg.str();
+      diverged_ = true;
+      return false;
+    }
+    return true;
+  }
+
+  // A new iteration matrix at the current iterate x_.
+  bool refresh(System& sys, const std::vector<double>& y, double t1, double h, SolverStats& stats) {
+    ++stats.jacobians;
+    const bool ok = jacobian(sys, y, t1, h);
+    h_factored_ = ok ? h : -1;
+    return ok;
   }
 
   // a1, v1, vd1 from the unknown dq (x_ head) for step h.
@@ -233,7 +183,7 @@ class GeneralizedAlpha : public Integrator {
     ++residuals_;
     step_state(h);
     set_state(sys, ytrial_, y, h);
-    sys.static_forces(t1, ytrial_.data(), r.data());  // r = f, then the residual below
+    sys.static_forces(t1, ytrial_.data(), r.data(), false);  // r = f, then the residual below
     const Model& model = sys.model();
     for (std::size_t b = 0; b < model.bodies.size(); ++b) {
       const BodyDef& body = model.bodies[b];
@@ -291,11 +241,25 @@ class GeneralizedAlpha : public Integrator {
     return on;
   }
 
-  bool newton(System& sys, const std::vector<double>& y, double t1, double h) {
+  // Modified Newton: the matrix is kept over steps while the corrections
+  // contract fast. Their ratio theta estimates the contraction rate; when it
+  // says that more than kIterationsAhead further iterations would be needed
+  // (a node touching or leaving the seabed, motion since the matrix was
+  // made), the matrix is rebuilt at the current iterate, up to kMaxRefreshes
+  // times per step. A matrix from the first step alone converged at
+  // theta ~ 0.86 on the line of bench/scenes/line_heave.json, and not at all
+  // once touchdown nodes landed.
+  bool newton(System& sys, const std::vector<double>& y, double t1, double h, SolverStats& stats) {
     const int n = nu_ + m_;
-    for (int it = 0; it < 25; ++it) {
+    double prev = 0;
+    int refreshes = 0;
+    for (int it = 0; it < kMaxIterations; ++it) {
       residual(sys, y, t1, h, r_);
-      if (m_ && enabled_rows(sys) != factored_rows_) return false;
+      if (m_ && enabled_rows(sys) != factored_rows_) {  // a guide let go: the matrix must know
+        if (refreshes == kMaxRefreshes || !refresh(sys, y, t1, h, stats)) return false;
+        ++refreshes;
+        continue;
+      }
       for (int i = 0; i < n; ++i) r_[i] = -r_[i];
       if (!lu_.solve(r_.data())) return false;
       // Converged when the accelerations a_{n+1} = (dq - ...)/(beta h) have settled:
@@ -306,15 +270,28 @@ class GeneralizedAlpha : public Integrator {
       for (int i = 0; i < nu_; ++i) amax = std::max(amax, std::abs(a_[i]));
       for (int i = 0; i < nu_; ++i) norm = std::max(norm, std::abs(r_[i]) / (beta_ * h) / (tol_ * (1 + amax)));
       if (!std::isfinite(norm)) return false;
-      if (norm < 1) {
-        if (!m_) return true;
-        residual(sys, y, t1, h, rp_);
-        double phi = 0;
-        for (int k = 0; k < m_; ++k) phi = std::max(phi, std::abs(rp_[nu_ + k]) * beta_ * h * h);
-        if (phi < 1e-10 * size_) return true;
+      const double theta = prev > 0 ? norm / prev : 0;
+      prev = norm;
+      // A linearly converging iteration is still about theta / (1 - theta)
+      // times its last correction away from its limit. (theta >= 1 below the
+      // tolerance is round-off, not divergence.)
+      const double left = theta > 0.5 && theta < 1 ? norm * theta / (1 - theta) : norm;
+      if (left < 1 && constraints_met(sys, y, t1, h)) return true;
+      const bool slow = theta >= 1 || (theta > 0 && std::log(norm) > kIterationsAhead * -std::log(theta));
+      if (slow) {
+        if (refreshes == kMaxRefreshes || !refresh(sys, y, t1, h, stats)) return false;
+        ++refreshes;
       }
     }
     return false;
+  }
+
+  bool constraints_met(System& sys, const std::vector<double>& y, double t1, double h) {
+    if (!m_) return true;
+    residual(sys, y, t1, h, rp_);
+    double phi = 0;
+    for (int k = 0; k < m_; ++k) phi = std::max(phi, std::abs(rp_[nu_ + k]) * beta_ * h * h);
+    return phi < 1e-10 * size_;
   }
 
   IntegrationResult fail(System& sys, long rhs0, SolverStats& stats, double t, const std::string& msg) {
@@ -325,6 +302,11 @@ class GeneralizedAlpha : public Integrator {
   double dt_, rho_, tol_, am_, af_, gamma_, beta_;
   double size_ = 1;  // largest body distance from the origin at the start
   const double eps_ = 1e-7;
+  static constexpr int kMaxIterations = 25, kMaxRefreshes = 3, kMaxHalvings = 5;
+  static constexpr double kIterationsAhead = 4;
+  double h_factored_ = -1, fail_t_ = 0;
+  bool diverged_ = false;
+  std::string failure_;
   int nu_ = 0, m_ = 0, factored_rows_ = 0;
   long residuals_ = 0;
   std::vector<std::vector<int>> groups_, col_rows_, index_;

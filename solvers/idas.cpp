@@ -58,18 +58,10 @@ namespace {
 namespace rl = rigid_layout;
 namespace pl = point_layout;
 
-// Constraint rows that the engine can switch off (ConstraintSolver::row_enabled,
-// where it exists: a disabled row has phi = rate = gamma = 0 and zero J1/J2).
-// A disabled row's equations become lambda_k = 0 and mu_k = 0, so the
-// iteration matrix stays regular. Until the method exists every row is on.
-template <class CS>
-bool row_on(const CS& cs, int k) {
-  if constexpr (requires { cs.row_enabled(k); }) {
-    return cs.row_enabled(k);
-  } else {
-    return true;
-  }
-}
+// A constraint row switched off (a stage's `release`, a guide that has let
+// an element go) has phi = rate = gamma = 0 and zero J1/J2; its equations
+// become lambda_k = 0 and mu_k = 0, so the iteration matrix stays regular.
+bool row_on(const ConstraintSolver& cs, int k) { return cs.row_enabled(k); }
 
 Quat unit_quat(const double* p) {
   Quat q(p[0], p[1], p[2], p[3]);
@@ -641,10 +633,10 @@ class Idas : public Integrator {
         // switch (it is a kink anyway: BDF history across it is of little use)
         // masks a function that is zero at the start instead. The forces are
         // continuous at a kink, so (y, y') stays consistent.
-        // TODO(row_enabled): where a switch turns constraint rows on or off
-        // (ConstraintSolver::row_enabled), the DAE itself changes here: project
-        // onto the rows now on and rerun IDACalcIC (as in start()) before going
-        // on, since lambda, mu and u' jump.
+        // Not handled: a guide letting an element go within a stage switches
+        // constraint rows off at a time no root marks; IDAS's Newton meets the
+        // jump of lambda and mu to 0 there (stages switch between runs, where
+        // start() makes the state consistent again).
         long s = 0, e = 0;
         IDAGetNumSteps(run.mem, &s);
         IDAGetNumErrTestFails(run.mem, &e);
