@@ -25,6 +25,10 @@ class Constraint {
   // an element) returns false from then on; its rows are then switched off
   // (ConstraintSolver::evaluate) and its multipliers are zero.
   virtual bool enabled(const EvalContext& /*ctx*/) const { return true; }
+  // Switch functions that change sign where enabled() changes (as
+  // ForceElement::switches): idas stops there and starts again consistently.
+  virtual int switch_count() const { return 0; }
+  virtual void switches(const EvalContext& /*ctx*/, double* /*g*/) const {}
   // Output channels, written by outputs() from the multipliers of this constraint.
   virtual std::vector<ChannelSpec> channels() const;
   // Default: reaction (force on body2, world), reaction_local (body1 axes) and

@@ -60,7 +60,7 @@ void ConstraintSolver::evaluate(const EvalContext& ctx) {
   for (std::size_t k = 0; k < model_.constraints.size(); ++k) {
     const Constraint& c = *model_.constraints[k];
     ConstraintRow* rows = rows_.data() + row_offset_[k];
-    const bool on = enabled_[k] && c.enabled(ctx);
+    const bool on = enabled_[k] && (latched_ ? held_[k] != 0 : c.enabled(ctx));
     for (int r = 0; r < c.rows(); ++r) row_on_[row_offset_[k] + r] = on;
     if (!on) {
       for (int r = 0; r < c.rows(); ++r) rows[r] = ConstraintRow{};
@@ -252,6 +252,12 @@ void ConstraintSolver::capture_offsets(const std::vector<int>& constraints) {
       const int row = row_offset_[c] + r;
       offset0_[row] = rows_[row].phi + offset_[row];
     }
+}
+
+void ConstraintSolver::latch(const EvalContext& ctx) {
+  held_.resize(model_.constraints.size());
+  for (std::size_t k = 0; k < model_.constraints.size(); ++k) held_[k] = model_.constraints[k]->enabled(ctx);
+  latched_ = true;
 }
 
 void ConstraintSolver::scale_offsets(double s) {

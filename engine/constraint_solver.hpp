@@ -51,6 +51,11 @@ class ConstraintSolver {
   // listed constraints; scale_offsets(s) makes the offsets s times that
   // (s = 1 - i/N over the load steps; 0 clears them).
   void capture_offsets(const std::vector<int>& constraints);
+  // Holds each constraint's own enabled(ctx) at its value now until unlatch():
+  // a solver that stops at the constraints' switches (idas) changes the
+  // equations only there, not inside a step.
+  void latch(const EvalContext& ctx);
+  void unlatch() { latched_ = false; }
   void scale_offsets(double s);
 
   const std::vector<ConstraintRow>& row_data() const { return rows_; }
@@ -82,6 +87,8 @@ class ConstraintSolver {
   std::vector<int> row_offset_;            // first row of each constraint
   std::vector<ConstraintRow> rows_;
   std::vector<char> enabled_, row_on_;           // per constraint (stage switch), per row (at the last evaluation)
+  std::vector<char> held_;                       // enabled(ctx) at latch()
+  bool latched_ = false;
   std::vector<double> offset0_, offset_;         // captured phi and the part of it still subtracted
   std::vector<std::vector<Entry>> per_body_;
   std::vector<std::pair<int, int>> pairs_;  // (i, j), i >= j, in assembly order

@@ -353,9 +353,15 @@ void System::set_velocities(double* y, const double* u) const {
   }
 }
 
-int System::switch_count() const {
+int System::force_switch_count() const {
   int n = 0;
   for (const auto& f : model_.forces) n += f->switch_count();
+  return n;
+}
+
+int System::switch_count() const {
+  int n = force_switch_count();
+  for (const auto& c : model_.constraints) n += c->switch_count();
   return n;
 }
 
@@ -365,6 +371,10 @@ void System::switches(double t, const double* y, double* g) {
   for (const auto& f : model_.forces) {
     f->switches(ctx, g);
     g += f->switch_count();
+  }
+  for (const auto& c : model_.constraints) {
+    c->switches(ctx, g);
+    g += c->switch_count();
   }
 }
 

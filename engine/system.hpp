@@ -32,6 +32,9 @@ class System {
   bool has_constraints() const { return constraints_ && constraints_->active(); }
   // Switch functions of all elements (see ForceElement::switches).
   int switch_count() const;
+  // The elements' switches come first, then the constraints' (which switch
+  // constraint rows on or off, so the DAE itself changes there).
+  int force_switch_count() const;
   void switches(double t, const double* y, double* g);
   // Largest |Phi| and |Phi'| at (t, y) (constraint drift).
   std::pair<double, double> constraint_residual(double t, const double* y);

@@ -611,39 +611,53 @@ class Idas : public Integrator {
   IntegrationResult integrate(System& sys, std::vector<double>& y, double t0, double t_end, double dt_out,
                               OutputSink& sink, SolverStats& stats) override {
     const auto times = output_times(t0, t_end, dt_out);
-    IdasRun run;
-    if (!start(run, sys, y, t0, times.size() > 1 ? times[1] : t_end, rtol_, atol_, max_step_))
-      return {false, t0, "at t = " + std::to_string(t0) + " s: " + run.error};
-    if (!run.check(IDASetStopTime(run.mem, t_end), "stop time")) return {false, t0, run.error};
-    GglResidual& P = *run.res;
-    const int ns = sys.size();
+    auto run = std::make_unique<IdasRun>();
+    if (!begin(*run, sys, y, t0, times.size() > 1 ? times[1] : t_end, t_end)) {
+      if (ConstraintSolver* cs = sys.constraint_solver()) cs->unlatch();
+      return {false, t0, "at t = " + std::to_string(t0) + " s: " + run->error};
+    }
+    const int ns = sys.size(), nsw = sys.switch_count(), first_constraint_switch = sys.force_switch_count();
+    std::vector<int> roots(std::max(nsw, 1));
     IntegrationResult result{true, t_end, {}};
     sink.sample(t0, y.data());
-    long steps_before = 0, fails_before = 0;
+    RunTotals done;
     for (std::size_t j = 1; j < times.size(); ++j) {
       double tret = times[j - 1];
-      int flag = IDASolve(run.mem, times[j], &tret, run.yy, run.yp, IDA_NORMAL);
+      int flag = IDASolve(run->mem, times[j], &tret, run->yy, run->yp, IDA_NORMAL);
       // A switch (rope slack, contact made, gap closed): the step ended on the
       // kink; carry on from there to the output time.
       while (flag == IDA_ROOT_RETURN) {
         ++stats.switch_events;
-        // A switch function like l - L of a 1 km rope is quantised near its root
-        // (rounding of two 1000 m lengths), so IDAS may find it "zero at and
-        // near" the root and refuse to go on. Restarting the integration at the
-        // switch (it is a kink anyway: BDF history across it is of little use)
-        // masks a function that is zero at the start instead. The forces are
-        // continuous at a kink, so (y, y') stays consistent.
-        // Not handled: a guide letting an element go within a stage switches
-        // constraint rows off at a time no root marks; IDAS's Newton meets the
-        // jump of lambda and mu to 0 there (stages switch between runs, where
-        // start() makes the state consistent again).
-        long s = 0, e = 0;
-        IDAGetNumSteps(run.mem, &s);
-        IDAGetNumErrTestFails(run.mem, &e);
-        steps_before += s, fails_before += e;
-        IDAReInit(run.mem, tret, run.yy, run.yp);
-        IDASetNoInactiveRootWarn(run.mem);
-        flag = IDASolve(run.mem, times[j], &tret, run.yy, run.yp, IDA_NORMAL);
+        done.add(*run);
+        IDAGetRootInfo(run->mem, roots.data());
+        bool rows_switch = false;
+        for (int k = first_constraint_switch; k < nsw; ++k) rows_switch |= roots[k] != 0;
+        if (rows_switch) {
+          // A guide let an element go: constraint rows are off from here, so
+          // lambda, mu and u' jump. Start again, consistently, just past the
+          // root (where the rows are off for certain).
+          std::copy(NV_DATA_S(run->yy), NV_DATA_S(run->yy) + ns, y.begin());
+          const double t_restart = std::min(times[j], tret + 1e-9 * std::max(1.0, std::abs(tret)));
+          run = std::make_unique<IdasRun>();
+          done.new_run();
+          // IDACalcIC wants its first output time well clear of the start.
+          if (!begin(*run, sys, y, t_restart, t_restart + (times[j] - times[j - 1]), t_end)) {
+            if (ConstraintSolver* cs = sys.constraint_solver()) cs->unlatch();
+            return {false, t_restart, "at t = " + std::to_string(t_restart) + " s: " + run->error};
+          }
+          tret = t_restart;
+        } else {
+          // A switch function like l - L of a 1 km rope is quantised near its root
+          // (rounding of two 1000 m lengths), so IDAS may find it "zero at and
+          // near" the root and refuse to go on. Restarting the integration at the
+          // switch (it is a kink anyway: BDF history across it is of little use)
+          // masks a function that is zero at the start instead. The forces are
+          // continuous at a kink, so (y, y') stays consistent.
+          IDAReInit(run->mem, tret, run->yy, run->yp);
+          done.restart_counts(*run);
+        }
+        IDASetNoInactiveRootWarn(run->mem);
+        flag = tret < times[j] ? IDASolve(run->mem, times[j], &tret, run->yy, run->yp, IDA_NORMAL) : IDA_SUCCESS;
       }
       if (flag < 0) {
         std::ostringstream msg;
@@ -651,7 +665,7 @@ class Idas : public Integrator {
         result = {false, tret, msg.str()};
         break;
       }
-      std::copy(NV_DATA_S(run.yy), NV_DATA_S(run.yy) + ns, y.begin());
+      std::copy(NV_DATA_S(run->yy), NV_DATA_S(run->yy) + ns, y.begin());
       const std::string bad = sys.check(y.data());
       if (!bad.empty()) {
         result = {false, tret, "diverged at t = " + std::to_string(tret) + " s: " + bad};
@@ -659,13 +673,12 @@ class Idas : public Integrator {
       }
       sink.sample(times[j], y.data());
     }
-    long steps = 0, fails = 0;
-    IDAGetNumSteps(run.mem, &steps);
-    IDAGetNumErrTestFails(run.mem, &fails);
-    stats.steps = steps + steps_before;
-    stats.rejected_steps = fails + fails_before;
-    stats.jacobians = P.jacobians();
-    stats.rhs_evaluations = P.evaluations();
+    done.add(*run);
+    if (ConstraintSolver* cs = sys.constraint_solver()) cs->unlatch();
+    stats.steps = done.steps;
+    stats.rejected_steps = done.fails;
+    stats.jacobians = done.jacobians;
+    stats.rhs_evaluations = done.evaluations;
     return result;
   }
 
@@ -677,6 +690,37 @@ class Idas : public Integrator {
   }
 
  private:
+  // Step, failure, matrix and evaluation counts over the IDAS runs of one
+  // stage (one more after each restart at a constraint switch).
+  struct RunTotals {
+    long steps = 0, fails = 0, jacobians = 0, evaluations = 0;
+    long seen_steps = 0, seen_fails = 0;  // of the current run, already added
+    void add(IdasRun& run) {
+      long s = 0, e = 0;
+      IDAGetNumSteps(run.mem, &s);
+      IDAGetNumErrTestFails(run.mem, &e);
+      steps += s - seen_steps, fails += e - seen_fails;
+      seen_steps = s, seen_fails = e;
+      jacobians += run.res->jacobians() - seen_jac, evaluations += run.res->evaluations() - seen_eval;
+      seen_jac = run.res->jacobians(), seen_eval = run.res->evaluations();
+    }
+    // IDAReInit sets IDAS's counters to zero; a new run starts them at zero too.
+    void restart_counts(IdasRun&) { seen_steps = seen_fails = 0; }
+    void new_run() { seen_steps = seen_fails = 0, seen_jac = seen_eval = 0; }
+    long seen_jac = 0, seen_eval = 0;
+  };
+
+  // A run of IDAS from (t0, y); the constraints' own switches are latched at
+  // t0 for the run (integrate() starts a new run at each of them).
+  bool begin(IdasRun& run, System& sys, std::vector<double>& y, double t0, double t1, double t_end) {
+    if (ConstraintSolver* cs = sys.constraint_solver()) {
+      cs->unlatch();
+      sys.update_kinematics(t0, y.data());
+      cs->latch(EvalContext(t0, sys.workspace().kin.data()));
+    }
+    return start(run, sys, y, t0, t1, rtol_, atol_, max_step_) && run.check(IDASetStopTime(run.mem, t_end), "stop time");
+  }
+
   double rtol_, atol_, max_step_;
 };
 

@@ -99,7 +99,9 @@ std::string payout_scene(const std::string& payout, const std::string& solver) {
 // speed, so the tension at S is the weight of the elements out of the guide
 // (the element in the guide rests on it), 200 N per element.
 TEST(Payout, ElementsLeaveTheGuideAtTheLaySpeedAndSCarriesTheirWeight) {
-  for (const std::string solver : {R"({ "type": "rk4", "dt": 1e-3 })", R"({ "type": "generalized_alpha", "dt": 2e-3 })"}) {
+  // idas stops where an element lets go and starts again consistently there.
+  for (const std::string solver : {R"({ "type": "rk4", "dt": 1e-3 })", R"({ "type": "generalized_alpha", "dt": 2e-3 })",
+                                   R"({ "type": "idas" })"}) {
     SCOPED_TRACE(solver);
     auto m = test::compile_ok(payout_scene(R"({ "stored": 5, "speed": 0.5 })", solver));
     ASSERT_TRUE(m);

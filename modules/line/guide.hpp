@@ -41,6 +41,10 @@ class GuideHold : public Constraint {
   double behind() const { return 0.5 * l + j * spacing; }
   bool enabled(const EvalContext& ctx) const override { return last || payout.at(ctx.t).value < behind() + 0.5 * l; }
   void evaluate(const EvalContext& ctx, ConstraintRow* rows) const override;
+  int switch_count() const override { return last ? 0 : 1; }
+  void switches(const EvalContext& ctx, double* g) const override {
+    g[0] = payout.at(ctx.t).value - (behind() + 0.5 * l);
+  }
   Vec3 reaction_point(const EvalContext& ctx) const override { return ctx.body(body2).r; }
 };
 
