@@ -754,7 +754,12 @@ void register_idas(Registry& reg) {
               "IDACalcIC, KLU sparse direct solver with a coloured-FD iteration matrix, root finding at switches";
   t.params = {param("rtol", PType::Number, "relative tolerance").gt(0).def(1e-6),
               param("atol", PType::Number, "absolute tolerance").gt(0).def(1e-8),
-              param("max_step", PType::Number, "largest step; 0 = no limit").u("s").ge(0).def(0.0)};
+              param("max_step", PType::Number, "largest step; 0 = no limit").u("s").ge(0).def(0.0),
+              // Older scenes set it for the index-1 form's drift projection;
+              // the GGL form holds the constraints itself, so it is accepted
+              // and not used (documented as such, not an unknown key).
+              param("drift_limit", PType::Number, "not used since idas holds the constraints in the GGL form "
+                    "(accepted for scenes written for the earlier index-1 form)").u("m").gt(0)};
   t.make_solver = [](const ParamReader& r) {
     return std::make_shared<Idas>(r.number("rtol"), r.number("atol"), r.number("max_step"));
   };
