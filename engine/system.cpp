@@ -449,6 +449,8 @@ void System::sample(double t, const double* y, const std::vector<const Channel*>
 std::string System::begin_stage(const Stage& stage, double t, const double* y) {
   if (stage.release.empty() && stage.engage.empty()) return {};
   ConstraintSolver& cs = *constraints_;  // the scene only names existing constraints
+  std::vector<char> before;
+  for (int c : stage.engage) before.push_back(cs.enabled(c));
   for (int c : stage.release) cs.set_enabled(c, false);
   for (int c : stage.engage) cs.set_enabled(c, true);
   if (stage.engage.empty()) return {};
@@ -466,7 +468,7 @@ std::string System::begin_stage(const Stage& stage, double t, const double* y) {
     for (int r = 0; r < model_.constraints[c]->rows(); ++r)
       gap = std::max(gap, std::abs(cs.row_data()[cs.row_offset(c) + r].phi));
     if (gap > 1e-8 * size) {
-      for (int e : stage.engage) cs.set_enabled(e, false);  // as it was: the run stops here
+      for (std::size_t i = 0; i < stage.engage.size(); ++i) cs.set_enabled(stage.engage[i], before[i]);  // as it was
       std::ostringstream msg;
       msg << "stage " << stage.pointer << " engages '" << model_.constraints[c]->name << "', which is open by " << gap
           << " (m or rad) at t = " << t << " s; engage it in a static stage, which closes it over its load steps";

@@ -51,6 +51,11 @@ class System {
   // only Ma, for add_added_mass_times); the joints' mass-weighted projection
   // then keeps the inverse of the last evaluation that made one.
   void static_forces(double t, const double* y, double* f, bool mass_inverse = true);
+  // (M + Ma)^-1 at (t, y) for the projection, after residuals that skipped it.
+  void refresh_mass_inverse(double t, const double* y) {
+    kinematics(t, y);
+    compute_added_mass(t, true);
+  }
   void set_gravity_scale(double s) { gravity_scale_ = s; }
   // Moves the positions in y by scale * dq, dq in velocity coordinates (dr world;
   // a rotation vector in body axes, applied as q <- q exp(dtheta)).

@@ -141,6 +141,8 @@ class GeneralizedAlpha : public Integrator {
     y = yn;
     a_ = a1_, vd_ = vd1_;
     for (int k = 0; k < m; ++k) lam_[k] = x_[nu + k];
+    // The residuals skip the mass inverse; the projection weights by it.
+    if (sys.has_added_mass()) sys.refresh_mass_inverse(t1, y.data());
     sys.project(t1, y.data());
     sys.get_velocities(y.data(), v_.data());
     ++stats.steps;

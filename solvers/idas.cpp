@@ -135,7 +135,8 @@ GglResidual::GglResidual(System& sys)
     for (int a : bs)
       for (int c : bs) adj[a].insert(c);
   };
-  for (const auto& f : model_.forces) link(f->bodies());
+  for (const auto& f : model_.forces)
+    for (const auto& g : f->coupled_bodies()) link(g);
   const std::vector<std::set<int>> force_adj = adj;
   auto npos = [&](int b) { return bodies[b].kind == BodyKind::Rigid ? 7 : 3; };  // r (and p) slots first
   std::vector<std::vector<int>> crows(nb);  // constraint rows touching each body
@@ -643,6 +644,8 @@ class Idas : public Integrator {
           // IDACalcIC wants its first output time well clear of the start.
           if (!begin(*run, sys, y, t_restart, t_restart + (times[j] - times[j - 1]), t_end)) {
             if (ConstraintSolver* cs = sys.constraint_solver()) cs->unlatch();
+            stats.steps = done.steps, stats.rejected_steps = done.fails;  // what was done before
+            stats.jacobians = done.jacobians, stats.rhs_evaluations = done.evaluations;
             return {false, t_restart, "at t = " + std::to_string(t_restart) + " s: " + run->error};
           }
           tret = t_restart;

@@ -67,6 +67,7 @@ class Newton : public StaticSolver {
         res.ok = false;
         res.message = msg.str();
         sys.set_gravity_scale(1.0);
+        if (ConstraintSolver* cs = sys.constraint_solver()) cs->scale_offsets(0);  // report the true gaps
         return res;
       }
     }

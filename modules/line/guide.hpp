@@ -1,13 +1,15 @@
 // Pay-out of a line through a guide (the J-lay ramp's point S, seed eqs.
 // 9.79-9.86). The elements still on the vessel are held by the guide: each
 // keeps the guide's orientation and slides along its axis by the paid-out
-// length chi(t), so the element at S has S at chi - j l along its axis (eq.
-// 9.86). An element lets go when its far end has passed S, and the next one
-// is then the element in the guide. The last stored element is never let
-// go, so the line always has its end in the guide. Stored elements are
-// spaced l (1 + T0/EA) apart along the guide: the SDE behind S then takes
-// over the pretension T0 when an element lets go, instead of a jolt from 0.
+// length chi(t) (eq. 9.86: S sits at chi along the element in the guide).
+// Stored elements are spaced l (1 + T0/EA) apart, so that the SDE behind S
+// takes over the pretension T0 when an element lets go instead of starting
+// from 0. Element j lets go when its far end has passed S, at
+// chi = l + j l (1 + T0/EA); the next one is then the element in the guide.
+// The last stored element is never let go, so the line always ends in it.
 #pragma once
+#include <algorithm>
+
 #include "engine/constraint.hpp"
 #include "engine/motion.hpp"
 
@@ -16,11 +18,16 @@ namespace offdyn {
 // Paid-out length chi(t) [m] with its rate and acceleration: a constant
 // speed or a scalar motion.
 struct Payout {
-  double speed = 0;
+  double speed = 0, ramp = 0;  // the speed fades in over `ramp` (the C2 step of smooth_ramp)
   const Motion* motion = nullptr;
   ScalarSample at(double t) const {
     if (motion) return motion->scalar(t);
-    return {speed * t, speed, 0.0};
+    if (ramp <= 0 || t >= ramp) return {speed * (t - 0.5 * std::max(ramp, 0.0)), speed, 0.0};
+    if (t <= 0) return {};
+    // chi = speed * integral of 10s^3 - 15s^4 + 6s^5, s = t / ramp.
+    const double s = t / ramp, r = smooth_ramp(t, ramp).value;
+    return {speed * ramp * s * s * s * s * (2.5 - 3 * s + s * s), speed * r,
+            speed / ramp * 30 * s * s * (1 - s) * (1 - s)};
   }
 };
 

@@ -229,7 +229,8 @@ GuideSetup setup_guide(const ParamReader& r, const ParamReader& ends, ModelBuild
     return g;
   }
   if (p.has("motion")) g.payout.motion = b.motion(p.str("motion"), p.ptr("motion"), false);
-  else g.payout.speed = p.number("speed");
+  else g.payout.speed = p.number("speed"), g.payout.ramp = p.number("ramp");
+  if (p.has("ramp") && p.has("motion")) p.error("ramp", "a ramp goes with 'speed'; a motion gives chi(t) itself");
   g.body = b.body(p.str("body"), p.ptr("body"));
   const Mat3 R = b.initial_rotation(g.body);
   const Vec3 r0 = b.initial_position({g.body, Vec3::Zero()});
@@ -240,6 +241,11 @@ GuideSetup setup_guide(const ParamReader& r, const ParamReader& ends, ModelBuild
     return g;
   }
   g.out.normalize();
+  if (g.out.dot(along.normalized()) <= 0) {
+    p.error("direction", "the guide points back along the line: the stored pipe would lie on the line outside",
+            "", "the way the line leaves the guide, towards its first end");
+    return g;
+  }
   const Vec3 S = p.has("point") ? Vec3(r0 + R * p.vec3("point")) : end;
   if ((S - end).norm() > 1e-6 * std::max(1.0, l)) {
     p.error("point", "the guide point S must be where the line's last end starts", "", "the point 'to' (or the path's end)");
@@ -459,6 +465,8 @@ void register_line(Registry& reg) {
           param("stored", PType::Integer, "elements held in the guide behind S at the start (bodies NAME.N ...)")
               .ge(1).le(100000).req(),
           param("speed", PType::Number, "constant pay-out speed: chi = speed * t").u("m/s"),
+          param("ramp", PType::Number, "with speed: the speed fades in over this time (C2), so the line is not "
+                "jerked from rest; chi = speed * (t - ramp/2) after it").u("s").ge(0).def(0.0),
           param("motion", PType::MotionName, "scalar motion giving the paid-out length chi(t)").u("m"),
           param("pretension", PType::Number, "tension T0 the stored pipe carries (its elements are spaced l (1 + T0/EA)), "
                 "so that the SDE behind S takes it over when an element lets go; e.g. the static tension at S")
