@@ -446,6 +446,13 @@ void System::sample(double t, const double* y, const std::vector<const Channel*>
   }
 }
 
+double System::position_scale(const double* y) const {
+  double s = 0;
+  for (const auto& b : model_.bodies)
+    if (b.dynamic()) s = std::max(s, Vec3(y[b.state_offset], y[b.state_offset + 1], y[b.state_offset + 2]).norm());
+  return s;
+}
+
 std::string System::begin_stage(const Stage& stage, double t, const double* y) {
   if (stage.release.empty() && stage.engage.empty()) return {};
   ConstraintSolver& cs = *constraints_;  // the scene only names existing constraints
@@ -460,9 +467,7 @@ std::string System::begin_stage(const Stage& stage, double t, const double* y) {
     cs.capture_offsets(stage.engage);
     return {};
   }
-  double size = 1;  // joints count as closed within 1e-8 of the model's size
-  for (const auto& b : model_.bodies)
-    if (b.dynamic()) size = std::max(size, Vec3(y[b.state_offset], y[b.state_offset + 1], y[b.state_offset + 2]).norm());
+  const double size = std::max(1.0, position_scale(y));  // joints count as closed within 1e-8 of it
   for (int c : stage.engage) {
     double gap = 0;
     for (int r = 0; r < model_.constraints[c]->rows(); ++r)

@@ -71,6 +71,9 @@ class System {
   // steps (their present gap is captured as an offset); a dynamic stage needs
   // them closed. Returns an error message, or an empty string.
   std::string begin_stage(const Stage& stage, double t, const double* y);
+  // Largest distance of a dynamic body's origin from the world origin in y:
+  // the model's size, against which the solvers measure joint closure.
+  double position_scale(const double* y) const;
   // Fluid added mass (elements with has_added_mass()): whether there is any,
   // and r += Ma u' in velocity coordinates at the last evaluation.
   bool has_added_mass() const { return !added_elements_.empty(); }

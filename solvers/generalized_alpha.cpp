@@ -41,12 +41,7 @@ class GeneralizedAlpha : public Integrator {
     residuals_ = 0, diverged_ = false;
     // Joints close to 1e-10 of the model's size (round-off of positions of a
     // 1000 m line is ~1e-13 of 700 m; an absolute 1e-10 m could never be met).
-    size_ = 1;
-    for (const auto& b : sys.model().bodies)
-      if (b.dynamic()) {
-        const double* s = y.data() + b.state_offset;
-        size_ = std::max(size_, Vec3(s[0], s[1], s[2]).norm());
-      }
+    size_ = std::max(1.0, sys.position_scale(y.data()));
     const int nu = nu_, m = m_, n = nu + m;
     // Consistent start: accelerations and multipliers of the index-1 problem.
     std::vector<double> yd(y.size());

@@ -127,12 +127,10 @@ class Newton : public StaticSolver {
     Eigen::VectorXd lambda = Eigen::VectorXd::Zero(nc), r(n), r_try(n), dx(n);
     std::vector<double> y_try = y;
     rotation_.assign(nu, false);
-    position_scale_ = 0;
+    position_scale_ = sys.position_scale(y.data());
     for (std::size_t i = 0; i < m.bodies.size(); ++i) {
       const BodyDef& b = m.bodies[i];
       if (!b.dynamic()) continue;
-      const double* s = y.data() + b.state_offset;
-      position_scale_ = std::max(position_scale_, Vec3(s[0], s[1], s[2]).norm());
       if (b.kind == BodyKind::Rigid)
         for (int j = 3; j < 6; ++j) rotation_[sys.velocity_offset(int(i)) + j] = true;
     }

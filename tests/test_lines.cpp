@@ -25,16 +25,10 @@ Vec3 end_reaction(const std::string& scene, const std::string& end = "pipe.end_l
   return Vec3(test::channel_value(sys, end + ".reaction", 0, y).data());
 }
 
-// Elastic catenary between (0, 0) and (X, h), h > 0, length L, weight w, EA:
-// the force (H, V) at the upper end from V6, by Newton on the two equations.
-Eigen::Vector2d catenary_end_force(double X, double h, double L, double w, double EA) {
-  auto eqs = [&](const Eigen::Vector2d& p) {
-    const double H = p[0], V = p[1];
-    return Eigen::Vector2d(H / w * (std::asinh(V / H) - std::asinh((V - w * L) / H)) + H * L / EA - X,
-                           H / w * (std::sqrt(1 + V * V / (H * H)) - std::sqrt(1 + (V - w * L) * (V - w * L) / (H * H))) +
-                               (V * L - w * L * L / 2) / EA - h);
-  };
-  Eigen::Vector2d p(0.3 * w * L, 0.6 * w * L);  // a rough start; the root is checked below
+// Newton's method on two equations from p, with a forward-difference
+// Jacobian (relative step 1e-7), until the step is 1e-12 of p.
+template <class F>
+Eigen::Vector2d newton2(const F& eqs, Eigen::Vector2d p) {
   for (int it = 0; it < 100; ++it) {
     const Eigen::Vector2d f = eqs(p);
     Eigen::Matrix2d J;
@@ -47,6 +41,20 @@ Eigen::Vector2d catenary_end_force(double X, double h, double L, double w, doubl
     p += dp;
     if (dp.norm() < 1e-12 * p.norm()) break;
   }
+  return p;
+}
+
+// Elastic catenary between (0, 0) and (X, h), h > 0, length L, weight w, EA:
+// the force (H, V) at the upper end from V6, by Newton on the two equations.
+Eigen::Vector2d catenary_end_force(double X, double h, double L, double w, double EA) {
+  auto eqs = [&](const Eigen::Vector2d& p) {
+    const double H = p[0], V = p[1];
+    return Eigen::Vector2d(H / w * (std::asinh(V / H) - std::asinh((V - w * L) / H)) + H * L / EA - X,
+                           H / w * (std::sqrt(1 + V * V / (H * H)) - std::sqrt(1 + (V - w * L) * (V - w * L) / (H * H))) +
+                               (V * L - w * L * L / 2) / EA - h);
+  };
+  // A rough start; the root is checked below.
+  const Eigen::Vector2d p = newton2(eqs, Eigen::Vector2d(0.3 * w * L, 0.6 * w * L));
   EXPECT_LT(eqs(p).norm(), 1e-9 * L);
   return p;
 }
@@ -93,22 +101,12 @@ TEST(V6_Catenary, TouchdownOnAFlatSeabed) {
   // asserted: below 0.02 l/L (measured 1.4e-4, 3.8e-4, 1.3e-5 for N = 25, 50, 100).
   const double w = 100, EA = 1e8, L = 1000, X = 700, h = 600;
   // Solve x = L - V/w + (H/w) asinh(V/H) + H L/EA, z = (H/w)(sqrt(1 + (V/H)^2) - 1) + V^2/(2 EA w).
-  Eigen::Vector2d p(20000, 60000);
   auto eqs = [&](const Eigen::Vector2d& q) {
     const double H = q[0], V = q[1];
     return Eigen::Vector2d(L - V / w + H / w * std::asinh(V / H) + H * L / EA - X,
                            H / w * (std::sqrt(1 + V * V / (H * H)) - 1) + V * V / (2 * EA * w) - h);
   };
-  for (int it = 0; it < 100; ++it) {
-    const Eigen::Vector2d f = eqs(p);
-    Eigen::Matrix2d J;
-    for (int j = 0; j < 2; ++j) {
-      Eigen::Vector2d q = p;
-      q[j] *= 1 + 1e-7;
-      J.col(j) = (eqs(q) - f) / (p[j] * 1e-7);
-    }
-    p += J.fullPivLu().solve(-f);
-  }
+  const Eigen::Vector2d p = newton2(eqs, Eigen::Vector2d(20000, 60000));
   ASSERT_LT(eqs(p).norm(), 1e-6);
   for (int N : {25, 50, 100}) {
     // mass 1025 * A + w/g per metre with D = 0.1: the submerged weight is w.

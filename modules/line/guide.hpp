@@ -9,6 +9,7 @@
 // The last stored element is never let go, so the line always ends in it.
 #pragma once
 #include <algorithm>
+#include <cmath>
 
 #include "engine/constraint.hpp"
 #include "engine/motion.hpp"
@@ -31,6 +32,14 @@ struct Payout {
   }
 };
 
+// The paid-out length at which stored element j lets go (its far end at S),
+// and how many have let go at chi: the one rule the holds and the line's
+// outputs share.
+inline double guide_release(int j, double l, double spacing) { return l + j * spacing; }
+inline int guide_released(double chi, double l, double spacing) {
+  return chi < l ? 0 : 1 + int(std::floor((chi - l) / spacing));
+}
+
 // Holds stored element j (0 = the first behind S) in the guide on body1.
 class GuideHold : public Constraint {
  public:
@@ -44,13 +53,13 @@ class GuideHold : public Constraint {
   Mat3 F2 = Mat3::Identity();      // the same axes in the element's frame
 
   int rows() const override { return 6; }
-  // Centre of element j behind S at chi = 0, and the chi at which it lets go.
+  // Centre of element j behind S at chi = 0.
   double behind() const { return 0.5 * l + j * spacing; }
-  bool enabled(const EvalContext& ctx) const override { return last || payout.at(ctx.t).value < behind() + 0.5 * l; }
+  bool enabled(const EvalContext& ctx) const override { return last || payout.at(ctx.t).value < guide_release(j, l, spacing); }
   void evaluate(const EvalContext& ctx, ConstraintRow* rows) const override;
   int switch_count() const override { return last ? 0 : 1; }
   void switches(const EvalContext& ctx, double* g) const override {
-    g[0] = payout.at(ctx.t).value - (behind() + 0.5 * l);
+    g[0] = payout.at(ctx.t).value - guide_release(j, l, spacing);
   }
   Vec3 reaction_point(const EvalContext& ctx) const override { return ctx.body(body2).r; }
 };

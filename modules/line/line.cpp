@@ -37,8 +37,7 @@ class Line : public ForceElement {
   // The element in the guide at time t (the first still held); -1 without a guide.
   int in_guide(double t) const {
     if (stored == 0) return -1;
-    const double chi = payout.at(t).value;  // element j lets go at chi = l + j spacing
-    const int released = chi < l ? 0 : 1 + int(std::floor((chi - l) / spacing));
+    const int released = guide_released(payout.at(t).value, l, spacing);
     return outboard + std::min(released, stored - 1);
   }
 
