@@ -8,18 +8,25 @@
 
 namespace offdyn {
 
+std::vector<std::set<int>> force_adjacency(const Model& model) {
+  std::vector<std::set<int>> adj(model.bodies.size());
+  for (std::size_t b = 0; b < adj.size(); ++b) adj[b].insert(int(b));
+  for (const auto& f : model.forces)
+    for (const auto& g : f->coupled_bodies()) link_bodies(adj, g);
+  return adj;
+}
+
+void link_bodies(std::vector<std::set<int>>& adj, const std::vector<int>& bodies) {
+  for (int a : bodies)
+    for (int c : bodies) adj[a].insert(c);
+}
+
 FdJacobian::FdJacobian(System& sys) : sys_(sys), n_(sys.size()) {
   const Model& m = sys.model();
   const int nb = int(m.bodies.size());
   // Body adjacency: elements and constraint groups (union-find over joints).
-  std::vector<std::set<int>> adj(nb);
-  for (int b = 0; b < nb; ++b) adj[b].insert(b);
-  auto link = [&](const std::vector<int>& bodies) {
-    for (int a : bodies)
-      for (int c : bodies) adj[a].insert(c);
-  };
-  for (const auto& f : m.forces)
-    for (const auto& g : f->coupled_bodies()) link(g);
+  std::vector<std::set<int>> adj = force_adjacency(m);
+  auto link = [&](const std::vector<int>& bodies) { link_bodies(adj, bodies); };
   std::vector<int> parent(nb);
   std::iota(parent.begin(), parent.end(), 0);
   std::function<int(int)> root = [&](int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };

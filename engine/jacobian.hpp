@@ -7,11 +7,19 @@
 // of N bodies needs a few colours, not N.
 #pragma once
 #include <Eigen/Sparse>
+#include <set>
 #include <vector>
 
 #include "engine/system.hpp"
 
 namespace offdyn {
+
+// Per body, the bodies whose loads depend on its state through the force
+// elements (itself included; ForceElement::coupled_bodies), the start of
+// every implicit solver's sparsity; link_bodies() adds a group (a joint's two
+// bodies, a constraint group) to it.
+std::vector<std::set<int>> force_adjacency(const Model& model);
+void link_bodies(std::vector<std::set<int>>& adj, const std::vector<int>& bodies);
 
 class FdJacobian {
  public:

@@ -50,6 +50,7 @@
 #include <sstream>
 
 #include "engine/integrator.hpp"
+#include "engine/jacobian.hpp"
 #include "solvers/solvers.hpp"
 
 namespace offdyn {
@@ -129,14 +130,8 @@ GglResidual::GglResidual(System& sys)
   // force elements touch, and its joint partners (G depends on both bodies).
   // Its velocities reach fewer: its own position rows, the momentum rows of
   // the bodies its force elements touch, and its joints' velocity rows.
-  std::vector<std::set<int>> adj(nb);
-  for (int b = 0; b < nb; ++b) adj[b].insert(b);
-  auto link = [&](const std::vector<int>& bs) {
-    for (int a : bs)
-      for (int c : bs) adj[a].insert(c);
-  };
-  for (const auto& f : model_.forces)
-    for (const auto& g : f->coupled_bodies()) link(g);
+  std::vector<std::set<int>> adj = force_adjacency(model_);
+  auto link = [&](const std::vector<int>& bs) { link_bodies(adj, bs); };
   const std::vector<std::set<int>> force_adj = adj;
   auto npos = [&](int b) { return bodies[b].kind == BodyKind::Rigid ? 7 : 3; };  // r (and p) slots first
   std::vector<std::vector<int>> crows(nb);  // constraint rows touching each body

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <set>
 
+#include "engine/jacobian.hpp"
+
 namespace offdyn {
 
 namespace {
@@ -15,14 +17,8 @@ NewtonPattern::NewtonPattern(System& sys) {
   m = sys.constraint_solver() ? sys.constraint_solver()->rows() : 0;
   n = nu + m;
   const int nb = int(model.bodies.size());
-  std::vector<std::set<int>> adj(nb);  // bodies whose force rows a body's dq reaches
-  for (int b = 0; b < nb; ++b) adj[b].insert(b);
-  auto link = [&](const std::vector<int>& bs) {
-    for (int a : bs)
-      for (int c : bs) adj[a].insert(c);
-  };
-  for (const auto& f : model.forces)
-    for (const auto& g : f->coupled_bodies()) link(g);
+  std::vector<std::set<int>> adj = force_adjacency(model);  // bodies whose force rows a body's dq reaches
+  auto link = [&](const std::vector<int>& bs) { link_bodies(adj, bs); };
   std::vector<std::vector<int>> crows(nb);  // constraint rows touching each body
   std::vector<std::pair<int, int>> row_bodies(m);
   int row = 0;
