@@ -283,11 +283,18 @@ class GeneralizedAlpha : public Integrator {
     return false;
   }
 
+  // The joints at the current iterate: kinematics and constraint rows only
+  // (a full residual here, discarded on success, was a fifth of a step's cost).
   bool constraints_met(System& sys, const std::vector<double>& y, double t1, double h) {
     if (!m_) return true;
-    residual(sys, y, t1, h, rp_);
+    step_state(h);
+    set_state(sys, ytrial_, y, h);
+    sys.update_kinematics(t1, ytrial_.data());
+    ConstraintSolver* cs = sys.constraint_solver();
+    cs->evaluate(EvalContext(t1, sys.workspace().kin.data()));
     double phi = 0;
-    for (int k = 0; k < m_; ++k) phi = std::max(phi, std::abs(rp_[nu_ + k]) * beta_ * h * h);
+    for (int k = 0; k < m_; ++k)
+      phi = std::max(phi, cs->row_enabled(k) ? std::abs(cs->row_data()[k].phi) : std::abs(x_[nu_ + k]) * beta_ * h * h);
     return phi < 1e-10 * size_;
   }
 
