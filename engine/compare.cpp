@@ -52,7 +52,11 @@ std::string fmt(double v) {
 std::string SolverSpec::label() const {
   std::ostringstream s;
   s << type;
-  for (const auto& [k, v] : settings) s << ':' << k << '=' << v;
+  for (const auto& [k, v] : settings) {
+    s << ':' << k << '=';
+    if (v.is_boolean()) s << (v.get<bool>() ? "true" : "false");
+    else s << v.get<double>();
+  }
   return s.str();
 }
 
@@ -62,10 +66,15 @@ bool parse_solver_spec(const std::string& text, SolverSpec& out, Diagnostics& di
   std::getline(in, out.type, ':');
   while (std::getline(in, part, ':')) {
     const auto eq = part.find('=');
+    const std::string value = eq == std::string::npos ? "" : part.substr(eq + 1);
+    if (value == "true" || value == "false") {  // a switch, e.g. generalized_alpha:adaptive=true
+      out.settings.push_back({part.substr(0, eq), value == "true"});
+      continue;
+    }
     char* end = nullptr;
     const double v = eq == std::string::npos ? 0 : std::strtod(part.c_str() + eq + 1, &end);
     if (eq == std::string::npos || end == part.c_str() + eq + 1 || *end != 0) {
-      diag.error("", "--solvers: bad setting '" + part + "' in '" + text + "'", part, "key=number, e.g. rk4:dt=1e-3");
+      diag.error("", "--solvers: bad setting '" + part + "' in '" + text + "'", part, "key=number or key=true/false, e.g. rk4:dt=1e-3");
       return false;
     }
     out.settings.push_back({part.substr(0, eq), v});

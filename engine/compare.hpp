@@ -12,7 +12,7 @@ namespace offdyn {
 
 struct SolverSpec {
   std::string type;                                        // "rk4"
-  std::vector<std::pair<std::string, double>> settings;    // dt=1e-3
+  std::vector<std::pair<std::string, json>> settings;      // dt=1e-3, adaptive=true
   std::string label() const;                               // "rk4:dt=0.001"
 };
 

@@ -11,7 +11,13 @@
 // multiplier columns, and is factorised by KLU with the symbolic analysis
 // done once. Velocities are projected onto Phi' = 0 after each step (the
 // index-3 form holds Phi exactly but Phi' only to O(h^2)).
+//
+// Step size: fixed (`dt`, split in halves only when Newton fails), or with
+// `adaptive` chosen from a local error estimate of the positions (see
+// error_norm) with hysteresis, since every new h costs a new iteration
+// matrix (it scales with 1/(beta h^2)).
 #include <Eigen/Sparse>
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -25,13 +31,26 @@
 namespace offdyn {
 namespace {
 
+// The error-controlled step size (`adaptive` and its settings).
+struct StepControl {
+  bool adaptive = false;
+  double rtol = 1e-3, atol = 1e-6, min_step = 1e-8, max_step = 0;  // max_step 0: no limit
+};
+
 class GeneralizedAlpha : public Integrator {
  public:
-  GeneralizedAlpha(double dt, double rho, double tol) : dt_(dt), rho_(rho), tol_(tol) {
+  GeneralizedAlpha(double dt, double rho, double tol, const StepControl& ctl)
+      : dt_(dt), rho_(rho), tol_(tol), ctl_(ctl) {
     am_ = (2 * rho - 1) / (rho + 1);
     af_ = rho / (rho + 1);
     gamma_ = 0.5 + af_ - am_;
     beta_ = 0.25 * (gamma_ + 0.5) * (gamma_ + 0.5);
+    max_step_ = ctl.max_step > 0 ? std::max(ctl.max_step, ctl.min_step) : INFINITY;
+    // A matrix factored for a step within 5 % of h is kept (its mass term,
+    // ~1/h^2, is then within ~10 %: Newton contracts by ~0.1 per iteration
+    // and rebuilds it itself when that is too slow). Fixed steps keep the
+    // old rule: the same h up to the round-off of span / steps.
+    reuse_ = ctl.adaptive ? kReuse : 1e-9;
   }
 
   IntegrationResult integrate(System& sys, std::vector<double>& y, double t0, double t_end, double dt_out,
@@ -58,12 +77,12 @@ class GeneralizedAlpha : public Integrator {
     const auto times = output_times(t0, t_end, dt_out);
     sink.sample(t0, y.data());
     h_factored_ = -1;
+    hw_ = std::clamp(dt_, ctl_.min_step, max_step_);
+    speed_ = 0, rejected_ = false;
     for (std::size_t j = 1; j < times.size(); ++j) {
-      const double span = times[j] - times[j - 1];
-      const long steps = std::max(1L, long(std::ceil(span / dt_ - 1e-9)));
-      const double h = span / steps;
-      for (long s = 0; s < steps; ++s)
-        if (!advance(sys, y, times[j - 1] + s * h, h, 0, stats)) return fail(sys, rhs0, stats, fail_t_, failure_);
+      const bool ok = ctl_.adaptive ? adaptive_interval(sys, y, times[j - 1], times[j], stats)
+                                    : fixed_interval(sys, y, times[j - 1], times[j], stats);
+      if (!ok) return fail(sys, rhs0, stats, fail_t_, failure_);
       sink.sample(times[j], y.data());
     }
     stats.rhs_evaluations = sys.rhs_count() - rhs0 + residuals_;
@@ -73,10 +92,137 @@ class GeneralizedAlpha : public Integrator {
   std::string describe() const override {
     std::ostringstream s;
     s << "generalized_alpha dt=" << dt_ << " rho_inf=" << rho_;
+    if (ctl_.adaptive) s << " adaptive rtol=" << ctl_.rtol << " atol=" << ctl_.atol;
     return s.str();
   }
 
  private:
+  // Fixed step: the output interval in equal steps of at most dt.
+  bool fixed_interval(System& sys, std::vector<double>& y, double t0, double t1, SolverStats& stats) {
+    const double span = t1 - t0;
+    const long steps = std::max(1L, long(std::ceil(span / dt_ - 1e-9)));
+    const double h = span / steps;
+    for (long s = 0; s < steps; ++s)
+      if (!advance(sys, y, t0 + s * h, h, 0, stats)) return false;
+    return true;
+  }
+
+  // Adaptive: what is left of the output interval goes in equal steps of at
+  // most the working step hw_, so that the last lands on t1 and, while hw_
+  // stays, every step of an interval (and of the next ones) has one length
+  // and one matrix. A step cut short this way leaves hw_ as it was.
+  bool adaptive_interval(System& sys, std::vector<double>& y, double t0, double t1, SolverStats& stats) {
+    double t = t0;
+    while (t < t1) {
+      const double left = t1 - t;
+      const long n = std::max(1L, long(std::ceil(left / hw_ - 1e-9)));
+      const double h = n == 1 ? left : left / n;
+      switch (attempt(sys, y, t, h, stats)) {
+        case Attempt::Accepted: t = n == 1 ? t1 : t + h; break;
+        case Attempt::Rejected: break;
+        case Attempt::Failed: return false;
+      }
+    }
+    return true;
+  }
+
+  enum class Attempt { Accepted, Rejected, Failed };
+
+  // One try of a step h from t. A rejection (error estimate above 1, or
+  // Newton failing: then half the step) leaves the state as it was and sets
+  // a smaller hw_.
+  Attempt attempt(System& sys, std::vector<double>& y, double t, double h, SolverStats& stats) {
+    if (!solve(sys, y, t + h, h, stats)) {
+      ++stats.rejected_steps;
+      rejected_ = true;
+      return shrink(t, h, 0.5 * h, "Newton did not converge") ? Attempt::Rejected : Attempt::Failed;
+    }
+    int order = 3;
+    const double err = error_norm(h, order);
+    // err ~ h^order: 0.9 err^(-1/order) would bring it to 0.9^order.
+    const double f = std::clamp(0.9 * std::pow(err, -1.0 / order), kMinFactor, kMaxFactor);
+    if (err > 1) {
+      ++stats.rejected_steps;
+      rejected_ = true;
+      std::ostringstream why;
+      why << "the local error estimate is " << err << " times the tolerance";
+      return shrink(t, h, f * h, why.str()) ? Attempt::Rejected : Attempt::Failed;
+    }
+    if (!accept(sys, y, t + h, h, stats)) return Attempt::Failed;
+    speed_ = std::max(speed_, step_speed_);
+    // No growth right after a rejection (Hairer & Wanner): the error was
+    // rising there, and err vanishes where the third derivative does (an
+    // oscillator's turning points), so the next steps may need less.
+    propose(h * (rejected_ ? std::min(f, 1.0) : f), f);
+    rejected_ = false;
+    return Attempt::Accepted;
+  }
+
+  // After a rejection: the next try gets `next` (at least min_step); a step
+  // already at min_step fails the run.
+  bool shrink(double t, double h, double next, const std::string& why) {
+    if (h <= ctl_.min_step * (1 + 1e-9)) {
+      std::ostringstream msg;
+      msg << "step size below min_step = " << ctl_.min_step << " s at t = " << t << " s (h = " << h
+          << " s): " << why;
+      failure_ = msg.str();
+      fail_t_ = t;
+      return false;
+    }
+    hw_ = std::clamp(next, ctl_.min_step, max_step_);
+    return true;
+  }
+
+  // After an accepted step the controller proposes p = f h. Hysteresis: a
+  // new hw_ costs a new iteration matrix, so it changes only when p is 25 %
+  // more than hw_, or 5 % less (an error estimate above ~0.85: shrink
+  // before a rejection does it) unless f is just the growth limit (a short
+  // step, cut to land on an output time, says nothing about hw_ then).
+  void propose(double p, double f) {
+    if (p > kGrow * hw_ || (p < kShrink * hw_ && f < kMaxFactor)) hw_ = std::clamp(p, ctl_.min_step, max_step_);
+  }
+
+  // Local error of the positions, relative to the tolerance (accept at <= 1).
+  //
+  // The acceleration-like a of generalised-alpha follows
+  // (1 - am) a_{n+1} + am a_n = (1 - af) vd_{n+1} + af vd_n, which a smooth
+  // vd(t) satisfies to O(h^2) with a_n = vd(t_n + delta h), delta = am - af
+  // = 1/2 - gamma. With a_n = vd + delta h vdd, a_{n+1} = vd + (1 + delta) h vdd,
+  // the update q_{n+1} = q_n + h v_n + h^2 ((1/2 - beta) a_n + beta a_{n+1})
+  // gives h^2/2 vd + (beta + delta/2) h^3 vdd against the exact h^2/2 vd +
+  // h^3/6 vdd: its local error is c h^2 (a_{n+1} - a_n), h vdd ~ a_{n+1} - a_n,
+  // with c = beta - 1/6 + delta/2 = beta - 1/6 - (gamma - 1/2)/2 (1/12 for
+  // rho_inf = 1, the Zienkiewicz-Xie estimate of Newmark's trapezoidal rule;
+  // 0.086 at 0.8, 1/3 at 0). The velocities, v_n + h ((1 - gamma) a_n +
+  // gamma a_{n+1}) = v + h vd + (delta + gamma) h^2 vdd = v + h vd + h^2/2 vdd,
+  // are locally third order: the positions drive the control.
+  //
+  // Norm: RMS(e) / (atol + rtol h V) over the velocity coordinates (m and
+  // rad alike), V the largest RMS of the mean velocity dq/h of a step so
+  // far (speed_). Relative to the motion rather than to |q|: rigid
+  // positions depend on the origin and rotation vectors are increments
+  // anyway; a step may then err by rtol of the distance the fastest motion
+  // covers in it, and the global error grows like rtol V t. Not relative to
+  // this step's own increment (tried first): when everything turns at once
+  // (a pendulum, a heaved line) that falls to ~h^2 a and the steps with it,
+  // 10 to 30 times. Norms rather than a ratio per coordinate, for the same
+  // reason. `order` (2 where the rtol term, ~h, dominates the scale, 3 where
+  // atol does) is how err scales with h.
+  double error_norm(double h, int& order) {
+    if (!nu_) return 0;
+    step_state(h);
+    const double c = beta_ - 1.0 / 6 - 0.5 * (gamma_ - 0.5);
+    double e2 = 0, d2 = 0;
+    for (int i = 0; i < nu_; ++i) {
+      const double e = c * h * h * (a1_[i] - a_[i]);
+      e2 += e * e, d2 += x_[i] * x_[i];
+    }
+    step_speed_ = std::sqrt(d2 / nu_);
+    const double rel = ctl_.rtol * h * std::max(speed_, step_speed_);
+    order = rel > ctl_.atol ? 2 : 3;
+    return std::sqrt(e2 / nu_) / (ctl_.atol + rel);
+  }
+
   // Structure of the Newton system: colours of the dq columns and the
   // pattern (shared with the static solver).
   void setup(System& sys) {
@@ -111,6 +257,12 @@ class GeneralizedAlpha : public Integrator {
   // Solves the step to t1 and accepts it; false (and failure_) when Newton
   // fails or the state diverges (diverged_).
   bool step(System& sys, std::vector<double>& y, double t1, double h, SolverStats& stats) {
+    return solve(sys, y, t1, h, stats) && accept(sys, y, t1, h, stats);
+  }
+
+  // Newton for the step to t1 from the state (y, v_, a_, vd_, lam_), which
+  // it leaves as it was; false (and failure_) when it fails.
+  bool solve(System& sys, std::vector<double>& y, double t1, double h, SolverStats& stats) {
     const int nu = nu_, m = m_;
     fail_t_ = t1;
     // Predictor a_{n+1} = a_n.
@@ -118,7 +270,7 @@ class GeneralizedAlpha : public Integrator {
     for (int k = 0; k < m; ++k) x_[nu + k] = lam_[k];
     // The matrix scales with 1/h^2: rebuild it for a new h (not for the
     // round-off of span / steps, which differs between output intervals).
-    if (std::abs(h - h_factored_) > 1e-9 * h && !refresh(sys, y, t1, h, stats)) {
+    if (std::abs(h - h_factored_) > reuse_ * h && !refresh(sys, y, t1, h, stats)) {
       failure_ = "the iteration matrix is singular";
       return false;
     }
@@ -129,7 +281,13 @@ class GeneralizedAlpha : public Integrator {
       failure_ = msg.str();
       return false;
     }
-    // Accept: q, v, a, vd, lambda at n+1.
+    return true;
+  }
+
+  // Accepts the solved step: q, v, a, vd, lambda at n+1; false (and
+  // diverged_) when the new state fails the system's checks.
+  bool accept(System& sys, std::vector<double>& y, double t1, double h, SolverStats& stats) {
+    const int nu = nu_, m = m_;
     step_state(h);
     std::vector<double>& yn = ytrial_;
     set_state(sys, yn, y, h);
@@ -304,6 +462,14 @@ class GeneralizedAlpha : public Integrator {
   }
 
   double dt_, rho_, tol_, am_, af_, gamma_, beta_;
+  StepControl ctl_;
+  double max_step_ = INFINITY, reuse_ = 1e-9;
+  double hw_ = 0;  // adaptive: the working step (the controller's, after hysteresis)
+  double speed_ = 0, step_speed_ = 0;
+  bool rejected_ = false;  // adaptive: the last try was rejected  // adaptive: the scale V of error_norm, and the last step's
+  // Factors of the step after a step (0.9 err^(-1/order) within them), the
+  // hysteresis band and the matrix reuse ratio (see the constructor).
+  static constexpr double kMinFactor = 0.2, kMaxFactor = 2, kGrow = 1.25, kShrink = 0.95, kReuse = 0.05;
   double size_ = 1;  // largest body distance from the origin at the start
   const double eps_ = 1e-7;
   static constexpr int kMaxIterations = 25, kMaxRefreshes = 3, kMaxHalvings = 5;
@@ -326,14 +492,28 @@ void register_generalized_alpha(Registry& reg) {
   t.name = "generalized_alpha";
   t.category = Category::Solver;
   t.summary = "implicit generalised-alpha (Chung-Hulbert, Arnold-Bruls index-3 form on the rotation group), fixed "
-              "step, Newton with a coloured-FD sparse iteration matrix and KLU";
-  t.params = {param("dt", PType::Number, "time step").u("s").gt(0).def(1e-3),
+              "step or optionally error-controlled, Newton with a coloured-FD sparse iteration matrix and KLU";
+  t.params = {param("dt", PType::Number, "time step (the first step when adaptive)").u("s").gt(0).def(1e-3),
               param("rho_inf", PType::Number, "spectral radius at infinite frequency (1: no numerical damping)")
                   .ge(0).le(1).def(0.8),
               param("newton_tolerance", PType::Number, "largest change of the accelerations in the last Newton "
-                    "iteration, relative to 1 + max |a|").gt(0).def(1e-6)};
+                    "iteration, relative to 1 + max |a|").gt(0).def(1e-6),
+              param("adaptive", PType::Bool, "choose the step from a local error estimate of the positions "
+                    "(false: fixed dt)").def(false),
+              param("rtol", PType::Number, "adaptive: relative tolerance (to the step's position increment)")
+                  .gt(0).def(1e-3),
+              param("atol", PType::Number, "adaptive: absolute tolerance of the positions").u("m or rad").gt(0)
+                  .def(1e-6),
+              param("min_step", PType::Number, "adaptive: smallest step; a step rejected at it fails the run")
+                  .u("s").gt(0).def(1e-8),
+              param("max_step", PType::Number, "adaptive: largest step; 0 = no limit but the output interval")
+                  .u("s").ge(0).def(0.0)};
   t.make_solver = [](const ParamReader& r) {
-    return std::make_shared<GeneralizedAlpha>(r.number("dt"), r.number("rho_inf"), r.number("newton_tolerance"));
+    StepControl c;
+    c.adaptive = r.flag("adaptive");
+    c.rtol = r.number("rtol"), c.atol = r.number("atol");
+    c.min_step = r.number("min_step"), c.max_step = r.number("max_step");
+    return std::make_shared<GeneralizedAlpha>(r.number("dt"), r.number("rho_inf"), r.number("newton_tolerance"), c);
   };
   reg.add(std::move(t));
 }
