@@ -139,21 +139,18 @@ class GeneralizedAlpha : public Integrator {
     }
     int order = 3;
     const double err = error_norm(h, order);
-    // err ~ h^order: 0.9 err^(-1/order) would bring it to 0.9^order.
-    const double f = std::clamp(0.9 * std::pow(err, -1.0 / order), kMinFactor, kMaxFactor);
+    // err ~ h^order: the step that would just pass, within a factor 0.2..2 of h.
+    const double raw = std::pow(err, -1.0 / order), ideal = h * std::clamp(raw, kMinFactor, kMaxFactor);
     if (err > 1) {
       ++stats.rejected_steps;
       rejected_ = true;
       std::ostringstream why;
       why << "the local error estimate is " << err << " times the tolerance";
-      return shrink(t, h, f * h, why.str()) ? Attempt::Rejected : Attempt::Failed;
+      return shrink(t, h, ideal / kCentre, why.str()) ? Attempt::Rejected : Attempt::Failed;
     }
     if (!accept(sys, y, t + h, h, stats)) return Attempt::Failed;
     speed_ = std::max(speed_, step_speed_);
-    // No growth right after a rejection (Hairer & Wanner): the error was
-    // rising there, and err vanishes where the third derivative does (an
-    // oscillator's turning points), so the next steps may need less.
-    propose(h * (rejected_ ? std::min(f, 1.0) : f), f);
+    propose(ideal, raw < kMaxFactor);
     rejected_ = false;
     return Attempt::Accepted;
   }
@@ -173,13 +170,19 @@ class GeneralizedAlpha : public Integrator {
     return true;
   }
 
-  // After an accepted step the controller proposes p = f h. Hysteresis: a
-  // new hw_ costs a new iteration matrix, so it changes only when p is 25 %
-  // more than hw_, or 5 % less (an error estimate above ~0.85: shrink
-  // before a rejection does it) unless f is just the growth limit (a short
-  // step, cut to land on an output time, says nothing about hw_ then).
-  void propose(double p, double f) {
-    if (p > kGrow * hw_ || (p < kShrink * hw_ && f < kMaxFactor)) hw_ = std::clamp(p, ctl_.min_step, max_step_);
+  // Hysteresis after an accepted step: a new hw_ costs a new iteration
+  // matrix, so hw_ stays while the step that would just pass is between
+  // kLow (err ~0.9 at hw_: shrink before a rejection does) and kHigh times
+  // it, and a new one goes to the middle of that band (ideal / kCentre),
+  // not to its edge, or the next small change of the error would move it
+  // again. Not smaller when `ideal` is only the growth limit (a short step,
+  // cut to land on an output time, says little about hw_), not larger right
+  // after a rejection (Hairer & Wanner: the error was rising there, and err
+  // vanishes where the third derivative does, at an oscillator's turning
+  // points, so the next steps may need less).
+  void propose(double ideal, bool estimated) {
+    const bool grow = ideal >= kHigh * hw_ && !rejected_, cut = ideal < kLow * hw_ && estimated;
+    if (grow || cut) hw_ = std::clamp(ideal / kCentre, ctl_.min_step, max_step_);
   }
 
   // Local error of the positions, relative to the tolerance (accept at <= 1).
@@ -467,9 +470,10 @@ class GeneralizedAlpha : public Integrator {
   double hw_ = 0;  // adaptive: the working step (the controller's, after hysteresis)
   double speed_ = 0, step_speed_ = 0;
   bool rejected_ = false;  // adaptive: the last try was rejected  // adaptive: the scale V of error_norm, and the last step's
-  // Factors of the step after a step (0.9 err^(-1/order) within them), the
-  // hysteresis band and the matrix reuse ratio (see the constructor).
-  static constexpr double kMinFactor = 0.2, kMaxFactor = 2, kGrow = 1.25, kShrink = 0.95, kReuse = 0.05;
+  // Bounds of err^(-1/order), the hysteresis band and its centre (propose)
+  // and the matrix reuse ratio (see the constructor).
+  static constexpr double kMinFactor = 0.2, kMaxFactor = 2, kLow = 1.05, kHigh = 1.6, kReuse = 0.05;
+  static constexpr double kCentre = 1.2961481396815722;  // sqrt(kLow kHigh)
   double size_ = 1;  // largest body distance from the origin at the start
   const double eps_ = 1e-7;
   static constexpr int kMaxIterations = 25, kMaxRefreshes = 3, kMaxHalvings = 5;

@@ -68,10 +68,10 @@ TEST(GaAdaptive, PendulumErrorFallsWithTheTolerance) {
   // (~2 m/s over the bob's 6 coordinates), so a step may err by ~rtol of
   // the distance covered in it: the global phase error is of the order of
   // rtol times the path (3 periods of 4 L theta0 = 8.4 m: 25 m; measured
-  // 1.7 to 2.2 times that, checked at 4) and proportional to rtol. 100
+  // 1.3 to 1.7 times that, checked at 4) and proportional to rtol. 100
   // times smaller rtol: ~100 times smaller error; the check asks for 30
-  // (hysteresis keeps steps up to 25 % below the controller's, and the
-  // estimate is asymptotic). Steps: local error ~h^3 against a scale ~h, so
+  // (hysteresis lets the step sit 1.05 to 1.6 times below the one that
+  // would just pass, and the estimate is asymptotic). Steps: local error ~h^3 against a scale ~h, so
   // h ~ rtol^(1/2) and 100 times smaller rtol takes ~10 times more steps;
   // the check asks for 6. Newton at 1e-8 as in V2, so that its tolerance
   // does not show at rtol 1e-5. The pendulum is equally hard everywhere:
@@ -163,7 +163,7 @@ TEST(GaAdaptive, ResolvesAStiffBounce) {
   // Error budget: the steps in contact may each err by rtol h V (V = the
   // impact speed 1.4 m/s), rtol V tau = 4.4e-7 m over the tau = 3.1 ms of
   // contact, worth k x_max 4.4e-7 = 6e-4 J (x_max = 1.4 mm) of the 0.98 J:
-  // ~6e-4 relative (measured 1.0e-3), checked at 3 times that.
+  // ~6e-4 relative (measured 1.7e-4), checked at 3 times that.
   EXPECT_LT(adapt.energy_error, 2e-3);
 }
 
