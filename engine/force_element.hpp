@@ -64,26 +64,43 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 // (acceleration of the origin, angular acceleration).
 class AddedMass {
  public:
-  AddedMass(Mat6* blocks, char* used) : blocks_(blocks), used_(used) {}
+  AddedMass(Mat6* blocks, Mat6* body_blocks, char* used) : blocks_(blocks), body_blocks_(body_blocks), used_(used) {}
   // A translational added mass A (world, 3x3) at world point x of body b,
   // whose origin is at `origin`: the force on the point is -A (a + alpha x d).
   void add_at(int b, const Mat3& A, const Vec3& x, const Vec3& origin) {
     const Mat3 D = skew(x - origin);
-    Mat6& M = blocks_[b];
+    Mat6& M = world(b);
     M.topLeftCorner<3, 3>() += A;
     M.topRightCorner<3, 3>() -= A * D;
     M.bottomLeftCorner<3, 3>() += D * A;
     M.bottomRightCorner<3, 3>() -= D * A * D;
-    used_[b] = 1;
   }
   // A whole block (world axes, about the body origin).
-  void add(int b, const Mat6& M) {
-    blocks_[b] += M;
-    used_[b] = 1;
+  void add(int b, const Mat6& M) { world(b) += M; }
+  // A whole block in body b's axes (acting on the acceleration of its origin
+  // and its angular acceleration, both in body axes). An element whose added
+  // mass is fixed in the body (a submerged cylinder) computes it once and
+  // adds it here: the system turns it into velocity coordinates with two
+  // rotations instead of the fourteen 3x3 products of the world path.
+  void add_body(int b, const Mat6& M) {
+    if (used_[b] & kBody) {
+      body_blocks_[b] += M;
+    } else {
+      body_blocks_[b] = M;
+      used_[b] |= kBody;
+    }
   }
+  static constexpr char kWorld = 1, kBody = 2;
 
  private:
+  // The blocks are zeroed on first use in an evaluation, not all up front
+  // (zeroing every body's blocks was most of the cost of a line's added mass).
+  Mat6& world(int b) {
+    if (!(used_[b] & kWorld)) blocks_[b].setZero(), used_[b] |= kWorld;
+    return blocks_[b];
+  }
   Mat6* blocks_;
+  Mat6* body_blocks_;
   char* used_;
 };
 

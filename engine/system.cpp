@@ -21,7 +21,7 @@ System::System(const Model& model) : model_(model) {
     if (f->has_added_mass()) added_elements_.push_back(f.get());
   if (!added_elements_.empty()) {
     added_world_.assign(model.bodies.size(), Mat6::Zero());
-    added_u_ = minv_ = added_world_;
+    added_u_ = minv_ = added_body_ = added_world_;
     added_used_.assign(model.bodies.size(), 0);
     minv_used_ = added_used_;
   }
@@ -134,14 +134,31 @@ void System::apply_loads(double t) {
     model_.forces[e]->apply(ctx, loads, ws_.outputs.data() + model_.force_output_offset[e]);
 }
 
+namespace {
+// The inverse of a 6x6 mass matrix [A B; C D] by its 3x3 blocks and the
+// Schur complement S = D - C A^-1 B (both positive definite for a mass
+// matrix): closed-form 3x3 inverses, about a quarter of the cost of Eigen's
+// general 6x6 inverse (an LU with dynamic-size triangular solves).
+Mat6 block_inverse(const Mat6& M) {
+  const Mat3 Ai = M.topLeftCorner<3, 3>().inverse();
+  const Mat3 B = M.topRightCorner<3, 3>(), C = M.bottomLeftCorner<3, 3>();
+  const Mat3 AiB = Ai * B, CAi = C * Ai;
+  const Mat3 Si = (M.bottomRightCorner<3, 3>() - C * AiB).inverse();
+  Mat6 X;
+  X.topRightCorner<3, 3>() = -AiB * Si;
+  X.bottomLeftCorner<3, 3>() = -Si * CAi;
+  X.topLeftCorner<3, 3>() = Ai - X.topRightCorner<3, 3>() * CAi;
+  X.bottomRightCorner<3, 3>() = Si;
+  return X;
+}
+}  // namespace
+
 // M + Ma in velocity coordinates (v world, omega body): T^T Ma T with
 // T = diag(I, R), since the world angular acceleration is R omega_body'.
 void System::compute_added_mass(double t, bool invert) {
   std::fill(added_used_.begin(), added_used_.end(), 0);
-  for (std::size_t b = 0; b < model_.bodies.size(); ++b)
-    if (model_.bodies[b].dynamic()) added_world_[b].setZero();
   const EvalContext ctx(t, ws_.kin.data());
-  AddedMass am(added_world_.data(), added_used_.data());
+  AddedMass am(added_world_.data(), added_body_.data(), added_used_.data());
   for (const ForceElement* e : added_elements_) e->added_mass(ctx, am);
   for (std::size_t b = 0; b < model_.bodies.size(); ++b) {
     const BodyDef& body = model_.bodies[b];
@@ -150,25 +167,44 @@ void System::compute_added_mass(double t, bool invert) {
       continue;
     }
     const Mat3& R = ws_.kin[b].R;
-    const Mat6& A = added_world_[b];
+    const bool rigid = body.kind == BodyKind::Rigid;
+    // Au = T^T A T in velocity coordinates; a point mass uses its top-left block only.
     Mat6& Au = added_u_[b];
-    Au.setZero();
-    Au.topLeftCorner<3, 3>() = A.topLeftCorner<3, 3>();
-    Mat6 M = Mat6::Identity();
-    if (body.kind == BodyKind::Rigid) {
-      Au.topRightCorner<3, 3>() = A.topRightCorner<3, 3>() * R;
-      Au.bottomLeftCorner<3, 3>() = R.transpose() * A.bottomLeftCorner<3, 3>();
-      Au.bottomRightCorner<3, 3>() = R.transpose() * A.bottomRightCorner<3, 3>() * R;
-      M.setZero();
-      M.topLeftCorner<3, 3>() = body.mass * Mat3::Identity();
-      M.bottomRightCorner<3, 3>() = body.inertia;
-      M += Au;
-    } else {
-      M.topLeftCorner<3, 3>() = body.mass * Mat3::Identity() + Au.topLeftCorner<3, 3>();
+    const bool world = added_used_[b] & AddedMass::kWorld, in_body = added_used_[b] & AddedMass::kBody;
+    if (world) {  // world axes: T = diag(I, R)
+      const Mat6& A = added_world_[b];
+      Au.topLeftCorner<3, 3>() = A.topLeftCorner<3, 3>();
+      if (rigid) {
+        Au.topRightCorner<3, 3>() = A.topRightCorner<3, 3>() * R;
+        Au.bottomLeftCorner<3, 3>() = R.transpose() * A.bottomLeftCorner<3, 3>();
+        Au.bottomRightCorner<3, 3>() = R.transpose() * A.bottomRightCorner<3, 3>() * R;
+      }
+    }
+    if (in_body) {  // body axes: T = diag(R^T, I)
+      const Mat6& A = added_body_[b];
+      const Mat3 tl = R * A.topLeftCorner<3, 3>() * R.transpose();
+      if (world) {
+        Au.topLeftCorner<3, 3>() += tl;
+        if (rigid) {
+          Au.topRightCorner<3, 3>() += R * A.topRightCorner<3, 3>();
+          Au.bottomLeftCorner<3, 3>() += A.bottomLeftCorner<3, 3>() * R.transpose();
+          Au.bottomRightCorner<3, 3>() += A.bottomRightCorner<3, 3>();
+        }
+      } else {
+        Au.topLeftCorner<3, 3>() = tl;
+        if (rigid) {
+          Au.topRightCorner<3, 3>() = R * A.topRightCorner<3, 3>();
+          Au.bottomLeftCorner<3, 3>() = A.bottomLeftCorner<3, 3>() * R.transpose();
+          Au.bottomRightCorner<3, 3>() = A.bottomRightCorner<3, 3>();
+        }
+      }
     }
     if (!invert) continue;  // the 6x6 inverses were most of an implicit residual's cost
+    Mat6 M = Au;
+    M.topLeftCorner<3, 3>().diagonal().array() += body.mass;
+    if (rigid) M.bottomRightCorner<3, 3>() += body.inertia;
     if (body.kind == BodyKind::Rigid) {
-      minv_[b] = M.inverse();
+      minv_[b] = block_inverse(M);
     } else {
       minv_[b].setZero();
       minv_[b].topLeftCorner<3, 3>() = M.topLeftCorner<3, 3>().inverse();

@@ -103,7 +103,7 @@ class System {
   // Added mass: elements that have it; per body the world block, whether it
   // is used, the block in velocity coordinates and the inverse of M + Ma.
   std::vector<const ForceElement*> added_elements_;
-  std::vector<Mat6> added_world_, added_u_, minv_;
+  std::vector<Mat6> added_world_, added_body_, added_u_, minv_;  // AddedMass blocks: world, body axes
   std::vector<char> added_used_;
   std::vector<char> minv_used_;  // added_used_ of the last evaluation that inverted (minv_)
 };

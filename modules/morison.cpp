@@ -97,17 +97,40 @@ class Morison : public ForceElement, public MorisonSpec {
       L0 += len, L1 += len * si, L2 += len * si * si;
     });
     if (L0 <= 0) return;
+    // All under water: the block is fixed in the body (rounding of the
+    // world-frame length aside, hence the relative 1e-12).
+    if (L0 >= (1 - 1e-12) * (to - from).norm()) return m.add_body(body, submerged_);
+    m.add(body, block(A - k.r, tax, L0, L1, L2));
+  }
+
+  // The added-mass block about the origin of a cylinder starting at d0 from
+  // it along axis t, with the moments L0, L1, L2 of its wet length.
+  Mat6 block(const Vec3& d0, const Vec3& tax, double L0, double L1, double L2) const {
     const double c = env->water_density * area;
     const Mat3 P = tax * tax.transpose(), Q = c * (can * (Mat3::Identity() - P) + cat * P);
-    const Mat3 D0 = skew(A - k.r), T = skew(tax);
+    const Mat3 D0 = skew(d0), T = skew(tax);
     const Mat3 DQ = L0 * D0 + L1 * T;  // sum l_s D_s
     Mat6 M;
     M.topLeftCorner<3, 3>() = L0 * Q;
     M.topRightCorner<3, 3>() = -Q * DQ;
     M.bottomLeftCorner<3, 3>() = DQ * Q;
     M.bottomRightCorner<3, 3>() = -(L0 * D0 * Q * D0 + L1 * (D0 * Q * T + T * Q * D0) + L2 * T * Q * T);
-    m.add(body, M);
+    return M;
   }
+
+  // The block of the whole cylinder wet, in body axes (once, at build).
+  void prepare() {
+    const Vec3 tax = (to - from).normalized();
+    const double l = (to - from).norm() / segments;
+    double L0 = 0, L1 = 0, L2 = 0;
+    for (int s = 0; s < segments; ++s) {
+      const double si = (s + 0.5) * l;
+      L0 += l, L1 += l * si, L2 += l * si * si;
+    }
+    submerged_ = block(from, tax, L0, L1, L2);
+  }
+
+  Mat6 submerged_ = Mat6::Zero();
 
   std::vector<ChannelSpec> channels() const override { return outputs(); }
   static std::vector<ChannelSpec> outputs() {
@@ -135,6 +158,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
   e->segments = r.integer("segments");
   e->gravity = b.model().gravity;
   e->env = b.model().environment.get();
+  e->prepare();
   b.add_force(std::move(e));
 }
 
@@ -145,6 +169,7 @@ std::unique_ptr<ForceElement> make_morison(const MorisonSpec& spec, std::string 
   static_cast<MorisonSpec&>(*e) = spec;
   e->name = std::move(name);
   e->type = "morison";
+  e->prepare();
   return e;
 }
 
