@@ -103,7 +103,7 @@ int run_cli(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run the analysis stages of a scene and write results");
   add_common(run, run_c);
   run->add_option("--out", out_dir, "output folder (default results/SCENE[-CASE])");
-  run->add_option("--solver", solver, "override the solver of the dynamic stages");
+  run->add_option("--solver", solver, "override the solver of the dynamic stages, with settings as for compare: generalized_alpha:dt=0.01:newton_tolerance=1e-4");
   run->add_option("--dt", dt, "override the fixed time step")->check(CLI::PositiveNumber);
   run->add_option("--t-end", t_end, "override the duration of the dynamic stages (0: statics only)")
       ->check(CLI::NonNegativeNumber);
@@ -222,7 +222,16 @@ int run_cli(int argc, char** argv) {
   SceneFile scene;
   if (!open_scene(run_c, reg, scene)) return kInvalid;
   Overrides o;
-  if (!solver.empty()) o.solver = solver;
+  if (!solver.empty()) {  // "type" or "type:key=value:..." as for compare
+    SolverSpec spec;
+    Diagnostics diag;
+    if (!parse_solver_spec(solver, spec, diag)) {
+      std::cerr << diag.format(run_c.scene, scene.map);
+      return kInvalid;
+    }
+    o.solver = spec.type;
+    o.settings = spec.settings;
+  }
   if (dt > 0) o.dt = dt;
   if (t_end >= 0) o.t_end = t_end;
   auto model = prepare(run_c, reg, scene, run_c.case_name, o);

@@ -65,7 +65,7 @@ bool parse_solver_spec(const std::string& text, SolverSpec& out, Diagnostics& di
     char* end = nullptr;
     const double v = eq == std::string::npos ? 0 : std::strtod(part.c_str() + eq + 1, &end);
     if (eq == std::string::npos || end == part.c_str() + eq + 1 || *end != 0) {
-      diag.error("", "--solvers: bad setting '" + part + "' in '" + text + "'", part, "key=number, e.g. rk4:dt=1e-3");
+      diag.error("", "bad solver setting '" + part + "' in '" + text + "'", part, "key=number, e.g. rk4:dt=1e-3");
       return false;
     }
     out.settings.push_back({part.substr(0, eq), v});
@@ -85,10 +85,8 @@ int compare_solvers(const json& scene, const Registry& reg, const std::filesyste
     Diagnostics diag;
     Overrides o;
     o.solver = spec.type;
+    o.settings = spec.settings;
     apply_overrides(doc, o, reg, diag);
-    for (auto& st : doc["analysis"])
-      if (st.is_object() && st.value("type", json("")) == "dynamic")
-        for (const auto& [k, v] : spec.settings) st["solver"][k] = v;
     auto model = diag.ok() ? compile_scene(doc, reg, diag, base_dir) : nullptr;
     if (!model) {
       err << "offdyn compare: " << spec.label() << ":\n" << diag.format("scene", SourceMap());

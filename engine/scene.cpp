@@ -230,7 +230,7 @@ bool apply_case(const json& scene, const std::string& name, json& out, Diagnosti
 }
 
 void apply_overrides(json& scene, const Overrides& o, const Registry& reg, Diagnostics& diag) {
-  if (!o.solver && !o.dt && !o.t_end) return;
+  if (!o.solver && !o.dt && !o.t_end && o.settings.empty()) return;
   if (!scene.contains("analysis")) scene["analysis"] = json::array({{{"type", "dynamic"}}});
   if (!scene["analysis"].is_array()) return;  // reported when the scene is compiled
   for (auto& stage : scene["analysis"]) {
@@ -264,6 +264,7 @@ void apply_overrides(json& scene, const Overrides& o, const Registry& reg, Diagn
       }
       solver["dt"] = *o.dt;
     }
+    for (const auto& [key, value] : o.settings) solver[key] = value;
     if (!solver.empty()) stage["solver"] = solver;
   }
 }

@@ -27,6 +27,9 @@ bool apply_case(const json& scene, const std::string& name, json& out, Diagnosti
 // Command-line overrides of the dynamic stages (--solver, --dt, --t-end).
 struct Overrides {
   std::optional<std::string> solver;
+  // Solver settings for the dynamic stages ("rk4:dt=1e-3" on the command
+  // line), checked against the solver's keys when the scene is compiled.
+  std::vector<std::pair<std::string, double>> settings;
   std::optional<double> dt;
   std::optional<double> t_end;
 };

@@ -75,6 +75,23 @@ TEST(Cli, OverridesAndCases) {
   EXPECT_NE(r.output.find("did you mean 'rk4'"), std::string::npos) << r.output;
 }
 
+TEST(Cli, RunTakesSolverSettingsAsCompareDoes) {
+  const std::string out = testing::TempDir() + "/cli_settings";
+  const std::string scene = src("models/examples/snap_load.json");
+  Result r = run_offdyn("run " + scene + " --solver dopri5:rtol=1e-5:atol=1e-7 --t-end 0.2 --quiet --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto summary = nlohmann::json::parse(read(out + "/summary.json"));
+  EXPECT_NE(summary["stages"][0]["solver"].get<std::string>().find("rtol=1e-05"), std::string::npos)
+      << summary["stages"][0]["solver"];
+  // A key the solver does not have is the scene's unknown-key error, with its path.
+  r = run_offdyn("run " + scene + " --solver rk4:dt=1e-4:rtol=1e-3 --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("/analysis/0/solver/rtol: unknown key 'rtol'"), std::string::npos) << r.output;
+  r = run_offdyn("run " + scene + " --solver rk4:dt --out " + out);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("bad solver setting 'dt'"), std::string::npos) << r.output;
+}
+
 TEST(Cli, InvalidScenesExitWithTwoAndNameTheKey) {
   const std::string bad = write("bad.json", "{ \"bodies\": [ { \"name\": \"b\", \"type\": \"point_mass\", \"mass\": -1 } ] }");
   Result r = run_offdyn("run " + bad + " --out " + testing::TempDir() + "/never");
