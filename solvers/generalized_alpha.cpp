@@ -163,10 +163,11 @@ class GeneralizedAlpha : public Integrator {
   // a1, v1, vd1 from the unknown dq (x_ head) for step h.
   void step_state(double h) {
     a1_.resize(nu_), v1_.resize(nu_), vd1_.resize(nu_);
+    const double inv_bh = 1 / (beta_ * h), inv_f = 1 / (1 - af_), ca = (0.5 - beta_) * h;
     for (int i = 0; i < nu_; ++i) {
-      a1_[i] = (x_[i] - v_[i] - (0.5 - beta_) * h * a_[i]) / (beta_ * h);
+      a1_[i] = (x_[i] - v_[i] - ca * a_[i]) * inv_bh;
       v1_[i] = v_[i] + (1 - gamma_) * h * a_[i] + gamma_ * h * a1_[i];
-      vd1_[i] = ((1 - am_) * a1_[i] + am_ * a_[i] - af_ * vd_[i]) / (1 - af_);
+      vd1_[i] = ((1 - am_) * a1_[i] + am_ * a_[i] - af_ * vd_[i]) * inv_f;
     }
   }
 
