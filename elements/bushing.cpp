@@ -40,6 +40,23 @@ class Bushing : public ForceElement {
       out[12 + i] = theta[i];
     }
   }
+  // Exact (sde_jacobian): each axis of the law is linear outside its dead
+  // band (slope -k, dashpot -c) and zero inside it, where the dashpot is off too.
+  bool has_jacobian() const override { return true; }
+  void jacobian(const EvalContext& ctx, JacobianSink& sink) const override {
+    const SdeMeasure s = sde_measure(ctx, p1, p2, rel0);
+    Vec3 F, M;
+    Mat6 Kx = Mat6::Zero(), Cv = Mat6::Zero();
+    for (int i = 0; i < 3; ++i) {
+      const double u = dead_band(s.d[i], gap[i]), a = dead_band(s.theta[i], gap[3 + i]);
+      const bool du = u != 0 || gap[i] == 0, da = a != 0 || gap[3 + i] == 0;
+      F[i] = -k[i] * u - (du ? c[i] * s.ddot[i] : 0.0);
+      M[i] = -k[3 + i] * a - (da ? c[3 + i] * s.wrel[i] : 0.0);
+      Kx(i, i) = du ? -k[i] : 0.0, Cv(i, i) = du ? -c[i] : 0.0;
+      Kx(3 + i, 3 + i) = da ? -k[3 + i] : 0.0, Cv(3 + i, 3 + i) = da ? -c[3 + i] : 0.0;
+    }
+    sde_jacobian(ctx, p1, p2, s, F, M, Kx, Cv, sink);
+  }
   std::vector<ChannelSpec> channels() const override {
     return {{"force", 3, "N", "force on body2, world"},
             {"moment", 3, "N m", "moment on body2, world"},

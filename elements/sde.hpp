@@ -22,4 +22,12 @@ SdeMeasure sde_measure(const EvalContext& ctx, const PointRef& p1, const PointRe
 void apply_sde(const EvalContext& ctx, Loads& loads, const PointRef& p1, const PointRef& p2,
                const SdeMeasure& s, const Vec3& F, const Vec3& M, Vec3& Fw, Vec3& Mw);
 
+// The exact derivatives (JacobianSink blocks) of the loads apply_sde adds,
+// for a law F, M (on body2, body1 axes) of the measure with Kx = d(F, M) /
+// d(d, theta) and Cv = d(F, M) / d(ddot, wrel): the chain rule through the
+// measure, the rotation vector's derivative J_l(theta)^-1 R1^T (dphi2 - dphi1)
+// included (so3_left_jacobian_inverse; theta = log(R1^T R2 rel0^T)).
+void sde_jacobian(const EvalContext& ctx, const PointRef& p1, const PointRef& p2, const SdeMeasure& s,
+                  const Vec3& F, const Vec3& M, const Mat6& Kx, const Mat6& Cv, JacobianSink& sink);
+
 }  // namespace offdyn

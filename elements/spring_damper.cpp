@@ -15,18 +15,17 @@ class SpringDamper : public ForceElement {
   double k = 0, c = 0, free_length = 0, gap = 0;
   Acts acts = Acts::Both;
 
-  void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
-    const Vec3 xa = ctx.position(a), xb = ctx.position(b);
-    const Vec3 d = xb - xa;
-    const double l = d.norm();
-    const Vec3 e = l > 1e-12 ? Vec3(d / l) : Vec3::Zero();  // no direction at zero length: no force
-    const double rate = e.dot(ctx.velocity(b) - ctx.velocity(a));
+  // Tension T at length l and rate; `linear`: T = k (ext -+ gap) + c rate
+  // there (false: clamped or inside the gap, T = 0 and so its derivative).
+  double tension_of(double l, double rate, bool& linear) const {
     const double ext = l - free_length;
     // Inside the gap the element is inactive; outside, the spring acts on the
     // extension beyond the gap and the dashpot only while engaged.
     double tension = 0;
+    linear = ext > gap || ext < -gap;
     if (ext > gap) tension = k * (ext - gap) + c * rate;
     else if (ext < -gap) tension = k * (ext + gap) + c * rate;
+    const double raw = tension;
     if (acts == Acts::Tension) tension = std::max(tension, 0.0);
     if (acts == Acts::Compression) tension = std::min(tension, 0.0);
     // With free play the ends are in contact only while engaged: the dashpot
@@ -34,12 +33,73 @@ class SpringDamper : public ForceElement {
     // gap the element stays the linear spring-dashpot.
     if (gap > 0 && ext > gap) tension = std::max(tension, 0.0);
     if (gap > 0 && ext < -gap) tension = std::min(tension, 0.0);
+    if (tension != raw) linear = false;
+    return tension;
+  }
+
+  void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
+    const Vec3 xa = ctx.position(a), xb = ctx.position(b);
+    const Vec3 d = xb - xa;
+    const double l = d.norm();
+    const Vec3 e = l > 1e-12 ? Vec3(d / l) : Vec3::Zero();  // no direction at zero length: no force
+    const double rate = e.dot(ctx.velocity(b) - ctx.velocity(a));
+    const double ext = l - free_length;
+    bool linear = false;
+    const double tension = tension_of(l, rate, linear);
     const Vec3 F_b = -tension * e;  // force on the `to` point
     apply_pair(ctx, loads, b, F_b, xb, a, xa);
     out[0] = F_b.x(), out[1] = F_b.y(), out[2] = F_b.z();
     out[3] = tension;
     out[4] = ext;
     out[5] = l;
+  }
+  // Exact derivatives (JacobianSink), world axes. With d = x_b - x_a,
+  // l = |d|, e = d/l, P = I - e e^T, w = v_b - v_a (point velocities) and
+  // T = k (l - L0 -+ gap) + c e.w: F_b = -T e, so
+  //   dF_b/dd = -(k e e^T + c e w^T P / l + T P / l)   (the last: geometric stiffness),
+  //   dF_b/dw = -c e e^T.
+  // A point x = r + rho (rho = R s) of body j moves by dr - [rho]x dphi, its
+  // velocity v + omega x rho by -[omega]x[rho]x dphi (at fixed omega) and by
+  // dv - [rho]x domega. The loads are F_b, rho_b x F_b on b and -F_b,
+  // -rho_a x F_b on a; the turn of the arm rho adds [F_i]x[rho_i]x on (i, i)'s
+  // rotation block. Where the law is clamped or in its gap, T = 0: all zero.
+  bool has_jacobian() const override { return true; }
+  void jacobian(const EvalContext& ctx, JacobianSink& sink) const override {
+    const Vec3 xa = ctx.position(a), xb = ctx.position(b);
+    const Vec3 d = xb - xa;
+    const double l = d.norm();
+    if (l <= 1e-12) return;
+    const Vec3 e = d / l, w = ctx.velocity(b) - ctx.velocity(a);
+    bool linear = false;
+    const double T = tension_of(l, e.dot(w), linear);
+    if (!linear) return;
+    const Mat3 P = Mat3::Identity() - e * e.transpose();
+    const Mat3 D = -(k * e * e.transpose() + (c / l) * e * (P * w).transpose() + (T / l) * P);
+    const Mat3 W = -c * e * e.transpose();
+    const Vec3 Fb = -T * e;
+    const PointRef* pt[2] = {&a, &b};
+    const double sign[2] = {-1, 1};  // d and w: + body b's motion, - body a's
+    Eigen::Matrix<double, 6, 3> E[2];  // d(F_i, M_i)/dF_b
+    Eigen::Matrix<double, 3, 6> A[2], V[2];  // dF_b/dq_j, dF_b/du_j
+    Mat3 rho[2];
+    for (int s = 0; s < 2; ++s) {
+      const BodyKin& kj = ctx.body(pt[s]->body);
+      const Vec3 r = kj.R * pt[s]->local;
+      rho[s] = skew(r);
+      Eigen::Matrix<double, 3, 6> Gx, Gv, H;
+      Gx << Mat3::Identity(), -rho[s];
+      Gv << Mat3::Zero(), -skew(kj.w) * rho[s];
+      H << Mat3::Identity(), -rho[s];
+      A[s] = sign[s] * (D * Gx + W * Gv);
+      V[s] = sign[s] * (W * H);
+      E[s] << sign[s] * Mat3::Identity(), sign[s] * rho[s];
+    }
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) {
+        Mat6 K = E[i] * A[j], C = E[i] * V[j];
+        if (pt[i]->body == pt[j]->body && i == j) K.bottomRightCorner<3, 3>() += skew(sign[i] * Fb) * rho[i];
+        sink.add(pt[i]->body, pt[j]->body, K, C);
+      }
   }
   // Kinks: the edges of the dead band, or zero extension for one-way springs.
   int switch_count() const override { return gap > 0 ? 2 : acts != Acts::Both ? 1 : 0; }

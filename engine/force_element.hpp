@@ -95,6 +95,25 @@ struct StiffnessEstimate {
   bool rotational = false;
 };
 
+// Receives the derivatives of an element's loads (ForceElement::jacobian),
+// one pair of 6x6 blocks per (loaded body i, body j whose state it reads):
+//   K = d(F_i, M_i) / d(dr_j, dphi_j)   at fixed v_j and omega_j (world),
+//   C = d(F_i, M_i) / d(v_j, omega_j),
+// all in world axes: F_i the force, M_i the moment about body i's origin (as
+// Loads adds them), dr_j a translation of body j, dphi_j a small rotation of
+// body j about its origin (R_j <- exp([dphi_j]x) R_j), v_j the velocity of
+// its origin and omega_j its angular velocity. Blocks of one (i, j) may come
+// in several calls: they are summed. For a point mass only the force rows
+// and translation columns are used. System::load_jacobian turns the blocks
+// into the solvers' velocity coordinates (moments and rotations in body axes).
+class JacobianSink {
+ public:
+  virtual void add(int body_i, int body_j, const Mat6& K, const Mat6& C) = 0;
+
+ protected:
+  ~JacobianSink() = default;
+};
+
 class ForceElement {
  public:
   virtual ~ForceElement() = default;
@@ -119,6 +138,14 @@ class ForceElement {
   // Elements with values along a length (a line): the abscissa (arc length)
   // of each entry of their array channels, which go into ranges.csv.
   virtual std::vector<double> range_abscissa() const { return {}; }
+  // Analytic Jacobian: elements that provide one say so and add, in
+  // jacobian(), the exact derivatives of the loads apply() adds at the same
+  // state (see JacobianSink). The implicit solvers (static,
+  // generalized_alpha) then take them instead of finite differences and
+  // leave the element out of their coloured differences. A piecewise law
+  // gives the derivative of the branch apply() is on.
+  virtual bool has_jacobian() const { return false; }
+  virtual void jacobian(const EvalContext& ctx, JacobianSink& sink) const {}
   // Its stiffest springs, for the stability limit of explicit solvers (none by default).
   virtual std::vector<StiffnessEstimate> stiffness() const { return {}; }
 

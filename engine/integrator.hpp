@@ -12,6 +12,7 @@ struct SolverStats {
   long rhs_evaluations = 0;
   long rejected_steps = 0;
   long jacobians = 0;
+  long jacobian_evaluations = 0;  // of rhs_evaluations: spent on finite-difference Jacobians
   long switch_events = 0;  // roots of element switch functions located (idas)
   double wall_seconds = 0;
 };
@@ -48,6 +49,8 @@ struct StaticResult {
   double force_residual = 0;  // largest |f - G^T lambda| at the end [N, N m]
   double constraint_residual = 0;
   bool relaxed = false;       // dynamic relaxation was needed
+  long jacobians = 0;         // Newton matrices made
+  long jacobian_evaluations = 0;  // force evaluations spent on their finite differences
   std::string message;
 };
 

@@ -8,11 +8,12 @@
 
 namespace offdyn {
 
-std::vector<std::set<int>> force_adjacency(const Model& model) {
+std::vector<std::set<int>> force_adjacency(const Model& model, bool skip_analytic) {
   std::vector<std::set<int>> adj(model.bodies.size());
   for (std::size_t b = 0; b < adj.size(); ++b) adj[b].insert(int(b));
   for (const auto& f : model.forces)
-    for (const auto& g : f->coupled_bodies()) link_bodies(adj, g);
+    if (!skip_analytic || !f->has_jacobian())
+      for (const auto& g : f->coupled_bodies()) link_bodies(adj, g);
   return adj;
 }
 

@@ -18,7 +18,9 @@ namespace offdyn {
 // elements (itself included; ForceElement::coupled_bodies), the start of
 // every implicit solver's sparsity; link_bodies() adds a group (a joint's two
 // bodies, a constraint group) to it.
-std::vector<std::set<int>> force_adjacency(const Model& model);
+// skip_analytic: without the elements that have analytic Jacobians (the
+// couplings finite differences must still find).
+std::vector<std::set<int>> force_adjacency(const Model& model, bool skip_analytic = false);
 void link_bodies(std::vector<std::set<int>>& adj, const std::vector<int>& bodies);
 
 class FdJacobian {

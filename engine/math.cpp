@@ -32,4 +32,20 @@ Mat3 skew(const Vec3& a) {
   return m;
 }
 
+Mat3 so3_right_jacobian(const Vec3& phi) {
+  const double t2 = phi.squaredNorm(), t = std::sqrt(t2);
+  // Below t = 1e-2 the series (next terms ~t^6/8!) beat the cancellation in 1 - cos t and t - sin t.
+  const double a = t < 1e-2 ? 0.5 - t2 / 24 + t2 * t2 / 720 : (1 - std::cos(t)) / t2;
+  const double b = t < 1e-2 ? 1.0 / 6 - t2 / 120 + t2 * t2 / 5040 : (t - std::sin(t)) / (t2 * t);
+  const Mat3 S = skew(phi);
+  return Mat3::Identity() - a * S + b * S * S;
+}
+
+Mat3 so3_left_jacobian_inverse(const Vec3& theta) {
+  const double t2 = theta.squaredNorm(), t = std::sqrt(t2);
+  const double c = t < 1e-2 ? 1.0 / 12 + t2 / 720 + t2 * t2 / 30240 : 1 / t2 - 1 / (2 * t * std::tan(0.5 * t));
+  const Mat3 S = skew(theta);
+  return Mat3::Identity() - 0.5 * S + c * S * S;
+}
+
 }  // namespace offdyn

@@ -238,6 +238,8 @@ int run_model(const Model& model, const RunOptions& opt) {
                         {"force_residual", r.force_residual},
                         {"constraint_residual", r.constraint_residual},
                         {"dynamic_relaxation", r.relaxed},
+                        {"jacobians", r.jacobians},
+                        {"jacobian_evaluations", r.jacobian_evaluations},
                         {"wall_seconds", seconds_since(t0)},
                         {"ok", r.ok}});
       write_static(sys, t, y, opt.out_dir);  // leaves the outputs of the equilibrium in the workspace
@@ -262,6 +264,7 @@ int run_model(const Model& model, const RunOptions& opt) {
                       {"rhs_evaluations", stats.rhs_evaluations},
                       {"rejected_steps", stats.rejected_steps},
                       {"jacobians", stats.jacobians},
+                      {"jacobian_evaluations", stats.jacobian_evaluations},
                       {"switch_events", stats.switch_events},
                       {"wall_seconds", stats.wall_seconds},
                       {"ok", r.ok}});

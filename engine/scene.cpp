@@ -21,6 +21,9 @@ const std::vector<ParamSpec>& analysis_fields() {
       param("relaxation", PType::Bool, "static: dynamic relaxation when Newton stalls").def(true),
       param("gravity_ramp", PType::Bool, "static: ramp gravity over the load steps (false: full gravity "
             "throughout, for a stage that only moves or engages something)").def(true),
+      param("jacobian", PType::Choice, "static: Newton matrix from analytic element Jacobians where elements "
+            "provide them (finite differences of the rest), or all by finite differences").one_of({"analytic", "fd"})
+          .def("analytic"),
       param("release", PType::StringList, "joints and drivers switched off from this stage on (their "
             "reactions are zero)"),
       param("engage", PType::StringList, "joints and drivers switched back on at this stage; a static "

@@ -19,6 +19,9 @@ System::System(const Model& model) : model_(model) {
     if (model.bodies[b].dynamic()) uoff_[b] = nu_, nu_ += model.bodies[b].kind == BodyKind::Rigid ? 6 : 3;
   for (const auto& f : model.forces)
     if (f->has_added_mass()) added_elements_.push_back(f.get());
+  for (std::size_t e = 0; e < model.forces.size(); ++e)
+    if (model.forces[e]->has_jacobian()) analytic_elements_.push_back(int(e));
+  jac_loads_.resize(model.bodies.size());
   if (!added_elements_.empty()) {
     added_world_.assign(model.bodies.size(), Mat6::Zero());
     added_u_ = minv_ = added_world_;
@@ -131,7 +134,57 @@ void System::apply_loads(double t) {
   ctx.gravity_scale = gravity_scale_;
   Loads loads(ws_.loads.data());
   for (std::size_t e = 0; e < model_.forces.size(); ++e)
-    model_.forces[e]->apply(ctx, loads, ws_.outputs.data() + model_.force_output_offset[e]);
+    if (!skip_analytic_ || !model_.forces[e]->has_jacobian())
+      model_.forces[e]->apply(ctx, loads, ws_.outputs.data() + model_.force_output_offset[e]);
+}
+
+namespace {
+// An element's world blocks (JacobianSink) in velocity coordinates: rows
+// S_i = diag(I, R_i^T) (moment in body axes), columns T_j = diag(I, R_j)
+// (dphi = R_j dtheta, omega = R_j omega_body); a rotation at fixed omega_body
+// turns the world omega too, d omega = -[omega]x R_j dtheta, which brings
+// C's rotation columns into K. The moment's own turn, d(R_i^T M_i) =
+// [R_i^T M_i]x dtheta_i, is added once per body by load_jacobian.
+class ToVelocityCoordinates : public JacobianSink {
+ public:
+  ToVelocityCoordinates(const Model& m, const BodyKin* kin, JacobianSink& out) : m_(m), kin_(kin), out_(out) {}
+  void add(int i, int j, const Mat6& K, const Mat6& C) override {
+    if (!m_.bodies[i].dynamic() || !m_.bodies[j].dynamic()) return;
+    const Mat3& Ri = kin_[i].R;
+    const Mat3& Rj = kin_[j].R;
+    Mat6 Ku = K, Cu = C;
+    Ku.rightCols<3>() = K.rightCols<3>() * Rj - C.rightCols<3>() * skew(kin_[j].w) * Rj;
+    Cu.rightCols<3>() = C.rightCols<3>() * Rj;
+    Ku.bottomRows<3>() = (Ri.transpose() * Ku.bottomRows<3>()).eval();
+    Cu.bottomRows<3>() = (Ri.transpose() * Cu.bottomRows<3>()).eval();
+    out_.add(i, j, Ku, Cu);
+  }
+
+ private:
+  const Model& m_;
+  const BodyKin* kin_;
+  JacobianSink& out_;
+};
+}  // namespace
+
+void System::load_jacobian(double t, const double* y, JacobianSink& out) {
+  kinematics(t, y);
+  EvalContext ctx(t, ws_.kin.data());
+  ctx.gravity_scale = gravity_scale_;
+  for (BodyLoad& l : jac_loads_) l = BodyLoad{};
+  Loads loads(jac_loads_.data());
+  ToVelocityCoordinates conv(model_, ws_.kin.data(), out);
+  for (int e : analytic_elements_) {
+    const ForceElement& f = *model_.forces[e];
+    f.apply(ctx, loads, ws_.outputs.data() + model_.force_output_offset[e]);  // their moments, below
+    f.jacobian(ctx, conv);
+  }
+  for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
+    if (model_.bodies[i].kind != BodyKind::Rigid || jac_loads_[i].moment.isZero(0)) continue;
+    Mat6 K = Mat6::Zero();
+    K.bottomRightCorner<3, 3>() = skew(ws_.kin[i].R.transpose() * jac_loads_[i].moment);
+    out.add(int(i), int(i), K, Mat6::Zero());
+  }
 }
 
 // M + Ma in velocity coordinates (v world, omega body): T^T Ma T with

@@ -79,6 +79,17 @@ class System {
   bool has_added_mass() const { return !added_elements_.empty(); }
   void add_added_mass_times(const double* acc, double* r) const;
   void update_kinematics(double t, const double* y) { kinematics(t, y); }
+  // Analytic Jacobians (ForceElement::has_jacobian). While skip_analytic is
+  // on, static_forces and rhs leave the loads of those elements out: an
+  // implicit solver differences the rest and adds load_jacobian(), which
+  // gives the derivatives of the left-out loads f at (t, y) in the solvers'
+  // coordinates: K = df/ddq (dq as displace() takes it) at fixed velocity
+  // coordinates, C = df/du (v world, omega body), per (body i, body j), f as
+  // static_forces (force world, moment body axes). Each call of out.add is
+  // one element's blocks or one body's term from its moment in body axes.
+  bool has_analytic_jacobians() const { return !analytic_elements_.empty(); }
+  void skip_analytic(bool on) { skip_analytic_ = on; }
+  void load_jacobian(double t, const double* y, JacobianSink& out);
 
   const Model& model() const { return model_; }
   const Workspace& workspace() const { return ws_; }
@@ -105,7 +116,10 @@ class System {
   std::vector<const ForceElement*> added_elements_;
   std::vector<Mat6> added_world_, added_u_, minv_;
   std::vector<char> added_used_;
-  std::vector<char> minv_used_;  // added_used_ of the last evaluation that inverted (minv_)
+  std::vector<char> minv_used_;
+  std::vector<int> analytic_elements_;  // indices into model_.forces
+  std::vector<BodyLoad> jac_loads_;     // their loads, in load_jacobian
+  bool skip_analytic_ = false;  // added_used_ of the last evaluation that inverted (minv_)
 };
 
 }  // namespace offdyn

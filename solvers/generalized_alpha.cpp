@@ -9,7 +9,8 @@
 // constraints are local, so it is sparse: the colouring follows the
 // element-body and joint-body graph), with the analytic G^T for the
 // multiplier columns, and is factorised by KLU with the symbolic analysis
-// done once. Velocities are projected onto Phi' = 0 after each step (the
+// done once. Elements with analytic Jacobians are left out of the
+// differences and their blocks added exactly (jacobian()). Velocities are projected onto Phi' = 0 after each step (the
 // index-3 form holds Phi exactly but Phi' only to O(h^2)).
 #include <Eigen/Sparse>
 #include <cmath>
@@ -27,7 +28,8 @@ namespace {
 
 class GeneralizedAlpha : public Integrator {
  public:
-  GeneralizedAlpha(double dt, double rho, double tol) : dt_(dt), rho_(rho), tol_(tol) {
+  GeneralizedAlpha(double dt, double rho, double tol, bool analytic)
+      : dt_(dt), rho_(rho), tol_(tol), analytic_(analytic) {
     am_ = (2 * rho - 1) / (rho + 1);
     af_ = rho / (rho + 1);
     gamma_ = 0.5 + af_ - am_;
@@ -72,20 +74,26 @@ class GeneralizedAlpha : public Integrator {
 
   std::string describe() const override {
     std::ostringstream s;
-    s << "generalized_alpha dt=" << dt_ << " rho_inf=" << rho_;
+    s << "generalized_alpha dt=" << dt_ << " rho_inf=" << rho_ << " jacobian=" << (analytic_ ? "analytic" : "fd");
     return s.str();
   }
 
  private:
   // Structure of the Newton system: colours of the dq columns and the
   // pattern (shared with the static solver).
+  // With analytic element Jacobians, the differences leave those elements
+  // out and jacobian() adds their blocks.
   void setup(System& sys) {
-    NewtonPattern P(sys);
+    NewtonPattern P(sys, analytic_);
     nu_ = P.nu, m_ = P.m;
+    use_analytic_ = P.analytic;
     groups_ = std::move(P.groups);
     col_rows_ = std::move(P.col_rows);
     index_ = std::move(P.index);
+    uoff_ = std::move(P.uoff);
+    ncoord_ = std::move(P.ncoord);
     A_ = std::move(P.A);
+    tangent_.assign(uoff_.size(), Mat3::Identity());
     unit_.assign(m_, 0.0);
     gt_.assign(nu_, 0.0);
     ytrial_.resize(sys.size());
@@ -155,7 +163,7 @@ class GeneralizedAlpha : public Integrator {
   // A new iteration matrix at the current iterate x_.
   bool refresh(System& sys, const std::vector<double>& y, double t1, double h, SolverStats& stats) {
     ++stats.jacobians;
-    const bool ok = jacobian(sys, y, t1, h);
+    const bool ok = jacobian(sys, y, t1, h, stats);
     h_factored_ = ok ? h : -1;
     return ok;
   }
@@ -204,19 +212,38 @@ class GeneralizedAlpha : public Integrator {
     }
   }
 
-  bool jacobian(System& sys, const std::vector<double>& y, double t1, double h) {
+  // The analytic part: the residual's force rows are M vd - f + ..., with
+  // dq = h x (q_n exp(h x) for rotations) and dv/dx = gamma/beta, so they get
+  // -(h K T(h x_j) + (gamma/beta) C): T the right Jacobian of SO(3)'s exp at
+  // rigid body j's rotation increment h x_j (the tangent map from x to the
+  // body-axes rotation that K is taken against), so the matrix is exact.
+  bool jacobian(System& sys, const std::vector<double>& y, double t1, double h, SolverStats& stats) {
+    std::fill(A_.valuePtr(), A_.valuePtr() + A_.nonZeros(), 0.0);  // differences fill only their rows
+    sys.skip_analytic(use_analytic_);
     residual(sys, y, t1, h, r_);
+    ++stats.jacobian_evaluations;
     for (const auto& cols : groups_) {
       for (int c : cols) x_[c] += eps_;
       residual(sys, y, t1, h, rp_);
+      ++stats.jacobian_evaluations;
       for (int c : cols) {
         x_[c] -= eps_;
         for (std::size_t k = 0; k < col_rows_[c].size(); ++k)
           A_.valuePtr()[index_[c][k]] = (rp_[col_rows_[c][k]] - r_[col_rows_[c][k]]) / eps_;
       }
     }
+    sys.skip_analytic(false);
+    if (use_analytic_) {
+      for (std::size_t b = 0; b < uoff_.size(); ++b)
+        if (ncoord_[b] == 6) tangent_[b] = so3_right_jacobian(h * Vec3(x_[uoff_[b] + 3], x_[uoff_[b] + 4], x_[uoff_[b] + 5]));
+      step_state(h);
+      set_state(sys, ytrial_, y, h);
+      PatternSink sink(uoff_, ncoord_, A_, -h, -gamma_ / beta_, &tangent_);
+      sys.load_jacobian(t1, ytrial_.data(), sink);
+    }
     if (m_) {  // analytic: d(G^T lambda)/d lambda_k = G^T e_k, at the current iterate
       residual(sys, y, t1, h, r_);
+      ++stats.jacobian_evaluations;
       for (int k = 0; k < m_; ++k) {
         unit_[k] = 1;
         sys.constraint_solver()->transpose_times(unit_.data(), gt_.data());
@@ -304,6 +331,7 @@ class GeneralizedAlpha : public Integrator {
   }
 
   double dt_, rho_, tol_, am_, af_, gamma_, beta_;
+  bool analytic_ = true, use_analytic_ = false;  // asked for; and some element has one
   double size_ = 1;  // largest body distance from the origin at the start
   const double eps_ = 1e-7;
   static constexpr int kMaxIterations = 25, kMaxRefreshes = 3, kMaxHalvings = 5;
@@ -314,6 +342,8 @@ class GeneralizedAlpha : public Integrator {
   int nu_ = 0, m_ = 0, factored_rows_ = 0;
   long residuals_ = 0;
   std::vector<std::vector<int>> groups_, col_rows_, index_;
+  std::vector<int> uoff_, ncoord_;
+  std::vector<Mat3> tangent_;  // per body: T(h x) of its rotation increment
   Eigen::SparseMatrix<double> A_;
   SparseLU lu_;
   std::vector<double> v_, a_, vd_, lam_, x_, r_, rp_, a1_, v1_, vd1_, unit_, gt_, ytrial_;
@@ -326,14 +356,19 @@ void register_generalized_alpha(Registry& reg) {
   t.name = "generalized_alpha";
   t.category = Category::Solver;
   t.summary = "implicit generalised-alpha (Chung-Hulbert, Arnold-Bruls index-3 form on the rotation group), fixed "
-              "step, Newton with a coloured-FD sparse iteration matrix and KLU";
+              "step, Newton with a sparse iteration matrix (analytic element Jacobians where available, coloured FD "
+              "otherwise) and KLU";
   t.params = {param("dt", PType::Number, "time step").u("s").gt(0).def(1e-3),
               param("rho_inf", PType::Number, "spectral radius at infinite frequency (1: no numerical damping)")
                   .ge(0).le(1).def(0.8),
               param("newton_tolerance", PType::Number, "largest change of the accelerations in the last Newton "
-                    "iteration, relative to 1 + max |a|").gt(0).def(1e-6)};
+                    "iteration, relative to 1 + max |a|").gt(0).def(1e-6),
+              param("jacobian", PType::Choice, "iteration matrix: analytic derivatives of the elements that provide "
+                    "them and coloured finite differences of the rest, or finite differences of everything")
+                  .one_of({"analytic", "fd"}).def("analytic")};
   t.make_solver = [](const ParamReader& r) {
-    return std::make_shared<GeneralizedAlpha>(r.number("dt"), r.number("rho_inf"), r.number("newton_tolerance"));
+    return std::make_shared<GeneralizedAlpha>(r.number("dt"), r.number("rho_inf"), r.number("newton_tolerance"),
+                                              r.str("jacobian") == "analytic");
   };
   reg.add(std::move(t));
 }

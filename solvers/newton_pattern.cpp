@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <set>
+#include <stdexcept>
 
 #include "engine/jacobian.hpp"
 
@@ -11,14 +12,20 @@ namespace {
 int coordinates(const BodyDef& b) { return b.kind == BodyKind::Rigid ? 6 : 3; }
 }  // namespace
 
-NewtonPattern::NewtonPattern(System& sys) {
+NewtonPattern::NewtonPattern(System& sys, bool analytic_jacobians) {
   const Model& model = sys.model();
   nu = sys.velocity_size();
   m = sys.constraint_solver() ? sys.constraint_solver()->rows() : 0;
   n = nu + m;
+  analytic = analytic_jacobians && sys.has_analytic_jacobians();
   const int nb = int(model.bodies.size());
-  std::vector<std::set<int>> adj = force_adjacency(model);  // bodies whose force rows a body's dq reaches
-  auto link = [&](const std::vector<int>& bs) { link_bodies(adj, bs); };
+  uoff.assign(nb, -1), ncoord.assign(nb, 0);
+  for (int b = 0; b < nb; ++b)
+    if (model.bodies[b].dynamic()) uoff[b] = sys.velocity_offset(b), ncoord[b] = coordinates(model.bodies[b]);
+  // Bodies whose force rows a body's dq reaches: all of them (the pattern)
+  // and those that the differences must find (without the analytic elements).
+  std::vector<std::set<int>> full = force_adjacency(model), adj = force_adjacency(model, analytic);
+  auto link = [&](const std::vector<int>& bs) { link_bodies(adj, bs), link_bodies(full, bs); };
   std::vector<std::vector<int>> crows(nb);  // constraint rows touching each body
   std::vector<std::pair<int, int>> row_bodies(m);
   int row = 0;
@@ -33,13 +40,15 @@ NewtonPattern::NewtonPattern(System& sys) {
     if (!model.bodies[b].dynamic()) return;
     for (int i = 0; i < coordinates(model.bodies[b]); ++i) rows.insert(sys.velocity_offset(b) + i);
   };
-  std::vector<std::vector<int>> rows_of(nb);
+  std::vector<std::vector<int>> rows_of(nb), pattern_rows(nb);
   for (int c = 0; c < nb; ++c) {
     if (!model.bodies[c].dynamic()) continue;
     std::set<int> rows;
     for (int b : adj[c]) force_rows(b, rows);
     rows.insert(crows[c].begin(), crows[c].end());
     rows_of[c].assign(rows.begin(), rows.end());
+    for (int b : full[c]) force_rows(b, rows);
+    pattern_rows[c].assign(rows.begin(), rows.end());
   }
   // Greedy colouring: a body takes the first colour none of whose rows it reaches.
   std::vector<int> colour(nb, -1);
@@ -75,6 +84,9 @@ NewtonPattern::NewtonPattern(System& sys) {
     force_rows(row_bodies[k].second, rows);
     col_rows[nu + k].assign(rows.begin(), rows.end());
   }
+  for (int c = 0; c < nb; ++c)  // the analytic couplings too
+    for (int i = 0; i < ncoord[c]; ++i)
+      for (int r : pattern_rows[c]) trip.emplace_back(r, uoff[c] + i, 0.0);
   for (int col = 0; col < n; ++col) {
     for (int r : col_rows[col]) trip.emplace_back(r, col, 0.0);
     trip.emplace_back(col, col, 0.0);  // KLU wants the diagonal; a switched-off row puts 1 there
@@ -87,6 +99,25 @@ NewtonPattern::NewtonPattern(System& sys) {
   for (int col = 0; col < n; ++col) {
     for (int r : col_rows[col]) index[col].push_back(value_index(r, col));
     diag[col] = value_index(col, col);
+  }
+}
+
+void PatternSink::add(int i, int j, const Mat6& K, const Mat6& C) {
+  const int oi = uoff_[i], oj = uoff_[j], ni = ncoord_[i], nj = ncoord_[j];
+  if (oi < 0 || oj < 0) return;
+  Mat6 B = cK_ * K;
+  if (rot_ && nj == 6) B.rightCols<3>() = (B.rightCols<3>() * (*rot_)[j]).eval();
+  B += cC_ * C;
+  const int* inner = A_.innerIndexPtr();
+  double* values = A_.valuePtr();
+  for (int b = 0; b < nj; ++b) {
+    const int col = oj + b;
+    const int* hi = inner + A_.outerIndexPtr()[col + 1];
+    const int* lo = std::lower_bound(inner + A_.outerIndexPtr()[col], hi, oi);
+    // The rows oi .. oi + ni - 1 are consecutive in the pattern when body i is.
+    if (hi - lo < ni || lo[0] != oi || lo[ni - 1] != oi + ni - 1)
+      throw std::logic_error("an element's Jacobian block couples bodies outside its coupled_bodies()");
+    for (int a = 0; a < ni; ++a) values[lo - inner + a] += B(a, b);
   }
 }
 

@@ -7,6 +7,14 @@
 // bodies. Bodies whose columns share no row are perturbed together in one
 // finite difference (greedy colouring), so a line of N elements needs a few
 // colours per coordinate, not N.
+//
+// With analytic Jacobians (System::load_jacobian) the elements that provide
+// them are left out of the differences: the colouring and the rows that
+// the differences fill (col_rows) follow the other elements only, while the
+// pattern A still holds every coupling, the analytic ones included
+// (PatternSink adds them). A line whose SDEs are analytic leaves only its
+// single-body elements (Morison, seabed) to the differences: one colour per
+// coordinate.
 #pragma once
 #include <Eigen/Sparse>
 #include <vector>
@@ -16,14 +24,38 @@
 namespace offdyn {
 
 struct NewtonPattern {
-  explicit NewtonPattern(System& sys);
+  NewtonPattern(System& sys, bool analytic = false);
   int nu = 0, m = 0, n = 0;
+  bool analytic = false;                   // analytic element Jacobians in use
   std::vector<std::vector<int>> groups;    // dq columns perturbed together
-  std::vector<std::vector<int>> col_rows;  // rows each column reaches (sorted)
+  std::vector<std::vector<int>> col_rows;  // rows the differences of each column fill (sorted)
   std::vector<std::vector<int>> index;     // value index in A of (column, col_rows[column][k])
   std::vector<int> diag;                   // value index of the diagonal entry of each column
+  std::vector<int> uoff, ncoord;           // per body: first velocity coordinate (-1: not dynamic), count
   Eigen::SparseMatrix<double> A;           // the pattern (compressed, column-major), diagonal included
   int value_index(int row, int col) const;
+};
+
+// Adds the analytic load Jacobians (System::load_jacobian) into the force
+// rows of the values A of a NewtonPattern: cK K D_j + cC C, where D_j is
+// the identity or, with `rot`, diag(I, rot[j]) on rigid body j's columns
+// (generalized_alpha: the tangent map of its rotation increment).
+// The blocks of one element must stay within its coupled_bodies() groups
+// (they are in the pattern); a block outside it throws std::logic_error.
+class PatternSink : public JacobianSink {
+ public:
+  PatternSink(const std::vector<int>& uoff, const std::vector<int>& ncoord, Eigen::SparseMatrix<double>& A,
+              double cK, double cC, const std::vector<Mat3>* rot = nullptr)
+      : uoff_(uoff), ncoord_(ncoord), A_(A), cK_(cK), cC_(cC), rot_(rot) {}
+  PatternSink(NewtonPattern& p, double cK, double cC) : PatternSink(p.uoff, p.ncoord, p.A, cK, cC) {}
+  void add(int i, int j, const Mat6& K, const Mat6& C) override;
+
+ private:
+  const std::vector<int>& uoff_;
+  const std::vector<int>& ncoord_;
+  Eigen::SparseMatrix<double>& A_;
+  double cK_, cC_;
+  const std::vector<Mat3>* rot_;
 };
 
 }  // namespace offdyn

@@ -1,6 +1,7 @@
 // `static`: equilibrium f(q, t) - G^T lambda = 0, Phi(q, t) = 0 by Newton's
-// method on positions and multipliers (finite-difference Jacobian of the
-// forces, analytic G), with a backtracking line search, load stepping
+// method on positions and multipliers (Jacobian of the forces analytic for
+// the elements that provide one and by coloured finite differences of the
+// rest, or all by differences with `jacobian: "fd"`; analytic G), with a backtracking line search, load stepping
 // (gravity ramped over `load_steps`, prescribed motions evaluated at
 // t = time * i / load_steps: the seed's staged displacements) and dynamic
 // relaxation (damped pseudo-dynamics with kinetic-energy resets) as a
@@ -38,12 +39,13 @@ class Newton : public StaticSolver {
   double tolerance = 1e-6, time = 0;
   int load_steps = 1, max_iterations = 50;
   bool relaxation = true, gravity_ramp = true;
+  bool analytic = true;  // analytic element Jacobians where elements provide them
 
   StaticResult solve(System& sys, std::vector<double>& y, double& t) override {
     StaticResult res;
     const Model& m = sys.model();
     zero_velocities(m, y);
-    pattern_ = std::make_unique<NewtonPattern>(sys);  // symbolic analysis once per stage
+    pattern_ = std::make_unique<NewtonPattern>(sys, analytic);  // symbolic analysis once per stage
     lu_ = std::make_unique<SparseLU>();
     const double t0 = t;
     for (int step = 1; step <= load_steps; ++step) {
@@ -78,7 +80,8 @@ class Newton : public StaticSolver {
 
   std::string describe() const override {
     std::ostringstream s;
-    s << "static newton tolerance=" << tolerance << " load_steps=" << load_steps;
+    s << "static newton tolerance=" << tolerance << " load_steps=" << load_steps
+      << " jacobian=" << (analytic ? "analytic" : "fd");
     return s.str();
   }
 
@@ -154,7 +157,7 @@ class Newton : public StaticSolver {
       res.constraint_residual = nc ? r.tail(nc).cwiseAbs().maxCoeff() : 0.0;
       if (res.force_residual <= tolerance * F && res.constraint_residual <= phi_tol) return true;
       ++res.iterations;
-      dx = step(sys, y, t, lambda, r, mu);
+      dx = step(sys, y, t, lambda, r, mu, res);
       if (!dx.allFinite()) return false;
       // Backtracking line search on the scaled residual.
       const double m0 = merit(r, nu, F);
@@ -191,29 +194,49 @@ class Newton : public StaticSolver {
   // (unit-scale) constraint rows of a stiff model are not lost in round-off.
   // If KLU finds the matrix singular (free mechanisms, redundant joints), the
   // same matrix is solved densely for the least-norm step.
+  //
+  // With analytic element Jacobians (NewtonPattern::analytic) the
+  // differences are of the residual without those elements (one more
+  // residual for its value at y) and their K = df/ddq is added: r = f - ...
+  // so dr/ddq = +K.
   Eigen::VectorXd step(System& sys, const std::vector<double>& y, double t, const Eigen::VectorXd& lambda,
-                       const Eigen::VectorXd& r, double mu) {
+                       const Eigen::VectorXd& r, double mu, StaticResult& res) {
     NewtonPattern& P = *pattern_;
     const int nu = P.nu, nc = P.m, n = P.n;
     double* A = P.A.valuePtr();
     std::fill(A, A + P.A.nonZeros(), 0.0);
     std::vector<double> y_try(y.size()), e(nu, 0.0);
-    Eigen::VectorXd r_try(n);
+    Eigen::VectorXd r_try(n), r_fd;
+    ++res.jacobians;
+    if (P.analytic) {
+      sys.skip_analytic(true);
+      r_fd.resize(n);
+      residual(sys, y, t, lambda, r_fd);
+      ++res.jacobian_evaluations;
+    }
+    const Eigen::VectorXd& r0 = P.analytic ? r_fd : r;
     for (const auto& cols : P.groups) {
       for (int c : cols) e[c] = 1e-7 * (rotation_[c] ? 1.0 : std::max(1.0, position_scale_));
       y_try = y;
       sys.displace(y_try.data(), e.data(), 1.0);
       residual(sys, y_try, t, lambda, r_try);
+      ++res.jacobian_evaluations;
       for (int c : cols) {
         for (std::size_t k = 0; k < P.col_rows[c].size(); ++k) {
           const int row = P.col_rows[c][k];
-          A[P.index[c][k]] = (r_try[row] - r[row]) / e[c];
+          A[P.index[c][k]] = (r_try[row] - r0[row]) / e[c];
         }
         e[c] = 0;
       }
     }
+    sys.skip_analytic(false);
     Eigen::VectorXd r_here(n);
     residual(sys, y, t, lambda, r_here);  // restores the constraint rows at y
+    ++res.jacobian_evaluations;
+    if (P.analytic) {
+      PatternSink sink(P, 1.0, 0.0);
+      sys.load_jacobian(t, y.data(), sink);
+    }
     ConstraintSolver* cs = sys.constraint_solver();
     Eigen::VectorXd unit = Eigen::VectorXd::Zero(nc);
     for (int k = 0; k < nc; ++k) {
@@ -316,7 +339,10 @@ void register_static_solver(Registry& reg) {
               param("max_iterations", PType::Integer, "Newton iterations per load step").ge(1).def(50),
               param("relaxation", PType::Bool, "fall back to dynamic relaxation when Newton stalls").def(true),
               param("gravity_ramp", PType::Bool, "ramp gravity over the load steps (false: full gravity throughout)")
-                  .def(true)};
+                  .def(true),
+              param("jacobian", PType::Choice, "Newton matrix: analytic derivatives of the elements that provide "
+                    "them and coloured finite differences of the rest, or finite differences of everything")
+                  .one_of({"analytic", "fd"}).def("analytic")};
   t.make_static = [](const ParamReader& r) {
     auto s = std::make_shared<Newton>();
     s->tolerance = r.number("tolerance");
@@ -325,6 +351,7 @@ void register_static_solver(Registry& reg) {
     s->max_iterations = r.integer("max_iterations");
     s->relaxation = r.flag("relaxation");
     s->gravity_ramp = r.flag("gravity_ramp");
+    s->analytic = r.str("jacobian") == "analytic";
     return s;
   };
   reg.add(std::move(t));

@@ -114,6 +114,23 @@ class Line : public ForceElement {
     for (int q = 0; q < 3; ++q) rest[1 + q] = td_x[q];
   }
 
+  // Exact: every SDE's law is linear in its measure (sde_jacobian). The
+  // line's other loads are separate elements (Morison, seabed).
+  bool has_jacobian() const override { return true; }
+  void jacobian(const EvalContext& ctx, JacobianSink& sink) const override {
+    Mat6 Kx = Mat6::Zero(), Cv = Mat6::Zero();
+    for (int q = 0; q < 6; ++q) Kx(q, q) = -K[q], Cv(q, q) = -C[q];
+    for (int k = 0; k < sdes(); ++k) {
+      const PointRef pa{elems[k], Vec3(0.5 * l, 0, 0)}, pb{elems[k + 1], Vec3(-0.5 * l, 0, 0)};
+      const SdeMeasure m = sde_measure(ctx, pa, pb, Quat::Identity());
+      Vec3 F, M;
+      for (int q = 0; q < 3; ++q) {
+        F[q] = -K[q] * m.d[q] - C[q] * m.ddot[q];
+        M[q] = -K[3 + q] * m.theta[q] - C[3 + q] * m.wrel[q];
+      }
+      sde_jacobian(ctx, pa, pb, m, F, M, Kx, Cv, sink);
+    }
+  }
   std::vector<ChannelSpec> channels() const override {
     const int n = std::max(sdes(), 0);
     return {{"tension", n, "N", "effective tension at each element joint (arc length (k+1) l)", true},

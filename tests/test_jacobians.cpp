@@ -1,0 +1,281 @@
+// Analytic element Jacobians (ForceElement::jacobian, System::load_jacobian)
+// against central finite differences of the same loads, and the implicit
+// solvers with `jacobian: "analytic"` against `"fd"`.
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "tests/test_util.hpp"
+
+using namespace offdyn;
+
+namespace {
+
+// The load Jacobians of System::load_jacobian as dense matrices over the velocity coordinates.
+struct DenseSink : JacobianSink {
+  const System& sys;
+  Eigen::MatrixXd K, C;
+  explicit DenseSink(const System& s) : sys(s), K(Eigen::MatrixXd::Zero(s.velocity_size(), s.velocity_size())), C(K) {}
+  int n(int b) const { return sys.model().bodies[b].kind == BodyKind::Rigid ? 6 : 3; }
+  void add(int i, int j, const Mat6& Kb, const Mat6& Cb) override {
+    const int oi = sys.velocity_offset(i), oj = sys.velocity_offset(j);
+    K.block(oi, oj, n(i), n(j)) += Kb.topLeftCorner(n(i), n(j));
+    C.block(oi, oj, n(i), n(j)) += Cb.topLeftCorner(n(i), n(j));
+  }
+};
+
+// The loads of the analytic elements alone: all loads minus those without them.
+Eigen::VectorXd analytic_loads(System& sys, const std::vector<double>& y) {
+  const int nu = sys.velocity_size();
+  Eigen::VectorXd all(nu), rest(nu);
+  sys.static_forces(0, y.data(), all.data());
+  sys.skip_analytic(true);
+  sys.static_forces(0, y.data(), rest.data());
+  sys.skip_analytic(false);
+  return all - rest;
+}
+
+// Moves the model's initial state by random displacements (translations up to
+// `dr`, rotations up to `dth` rad per axis) and gives random velocities (up to
+// 1 m/s, 1 rad/s): springs stretched, sheared and twisted, everything moving.
+std::vector<double> random_state(System& sys, unsigned seed, double dr, double dth) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<double> y = sys.initial_state();
+  const int nu = sys.velocity_size();
+  std::vector<double> dq(nu), u(nu);
+  const Model& m = sys.model();
+  for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+    if (!m.bodies[b].dynamic()) continue;
+    const int o = sys.velocity_offset(int(b)), k = m.bodies[b].kind == BodyKind::Rigid ? 6 : 3;
+    for (int i = 0; i < k; ++i) dq[o + i] = (i < 3 ? dr : dth) * U(gen), u[o + i] = U(gen);
+  }
+  sys.displace(y.data(), dq.data(), 1.0);
+  sys.set_velocities(y.data(), u.data());
+  return y;
+}
+
+struct Errors {
+  double k = 0, c = 0;      // largest |analytic - FD| / largest |analytic entry|
+  double kmax = 0, cmax = 0;
+};
+
+// Central differences with step h of the analytic elements' loads in the
+// solvers' coordinates (displace for dq, set_velocities for u).
+Errors compare(System& sys, const std::vector<double>& y, double h) {
+  const int nu = sys.velocity_size();
+  DenseSink an(sys);
+  sys.load_jacobian(0, y.data(), an);
+  Eigen::MatrixXd Kfd(nu, nu), Cfd(nu, nu);
+  std::vector<double> e(nu, 0.0), yp, u(nu);
+  for (int c = 0; c < nu; ++c) {
+    e[c] = h;
+    yp = y, sys.displace(yp.data(), e.data(), 1.0);
+    const Eigen::VectorXd fp = analytic_loads(sys, yp);
+    yp = y, sys.displace(yp.data(), e.data(), -1.0);
+    Kfd.col(c) = (fp - analytic_loads(sys, yp)) / (2 * h);
+    e[c] = 0;
+    sys.get_velocities(y.data(), u.data());
+    yp = y, u[c] += h, sys.set_velocities(yp.data(), u.data());
+    const Eigen::VectorXd gp = analytic_loads(sys, yp);
+    yp = y, u[c] -= 2 * h, sys.set_velocities(yp.data(), u.data());
+    Cfd.col(c) = (gp - analytic_loads(sys, yp)) / (2 * h);
+  }
+  Errors r;
+  r.kmax = an.K.cwiseAbs().maxCoeff(), r.cmax = an.C.cwiseAbs().maxCoeff();
+  r.k = (an.K - Kfd).cwiseAbs().maxCoeff() / r.kmax;
+  r.c = r.cmax > 0 ? (an.C - Cfd).cwiseAbs().maxCoeff() / r.cmax : (an.C - Cfd).cwiseAbs().maxCoeff();
+  return r;
+}
+
+// Tolerance of the element checks. The loads are smooth on the branch of
+// the law they are on; a central difference of step h errs by h^2/6 |f'''|
+// (truncation) plus about 1e-16 |f| / h (round-off). With h = 1e-5 and
+// states of unit size (lengths, angles and rates ~1, so |f'''| ~ |f'| up to
+// factors of a few) both are ~1e-10 to 1e-9 of the largest entry; 1e-7 leaves
+// a margin of 100 over that, and is far below any error of an inexact
+// derivative (a dropped term of the geometric stiffness or of J_l^-1 is
+// ~1e-1 of the entries at these stretches and angles). Measured errors are
+// printed.
+constexpr double kStep = 1e-5, kTol = 1e-7;
+
+void check_scene(const char* name, const std::string& scene, double dr, double dth) {
+  auto m = test::compile_ok(scene);
+  ASSERT_TRUE(m);
+  System sys(*m);
+  ASSERT_TRUE(sys.has_analytic_jacobians());
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const std::vector<double> y = random_state(sys, seed, dr, dth);
+    const Errors e = compare(sys, y, kStep);
+    std::printf("%s seed %u: |K| %.3g error %.2e, |C| %.3g error %.2e\n", name, seed, e.kmax, e.k, e.cmax, e.c);
+    EXPECT_GT(e.kmax, 0);
+    EXPECT_LT(e.k, kTol) << name << " seed " << seed;
+    EXPECT_LT(e.c, kTol) << name << " seed " << seed;
+  }
+}
+
+}  // namespace
+
+TEST(Jacobians, So3TangentMaps) {
+  // J_r against differences of exp, J_l^-1 against differences of log, from
+  // small angles through the series switch to near pi (central, h = 1e-6:
+  // error ~h^2 ~1e-12, round-off ~1e-10).
+  auto expm = [](const Vec3& v) { return Mat3(Eigen::AngleAxisd(v.norm(), v.norm() > 0 ? Vec3(v.normalized()) : Vec3::UnitX())); };
+  auto logm = [](const Mat3& R) { return rotation_vector(Quat(R)); };
+  const double h = 1e-6;
+  for (double t : {1e-4, 5e-3, 0.02, 0.7, 2.0, 3.0}) {
+    const Vec3 phi = t * Vec3(0.3, -0.5, 0.8).normalized();
+    Mat3 Jr_fd, Jinv_fd;
+    for (int c = 0; c < 3; ++c) {
+      const Vec3 d = h * Vec3::Unit(c);
+      // exp(phi)^T exp(phi + d) = exp(J_r d): its log over h.
+      Jr_fd.col(c) = (logm(expm(phi).transpose() * expm(phi + d)) - logm(expm(phi).transpose() * expm(phi - d))) / (2 * h);
+      Jinv_fd.col(c) = (logm(expm(d) * expm(phi)) - logm(expm(-d) * expm(phi))) / (2 * h);
+    }
+    const double er = (so3_right_jacobian(phi) - Jr_fd).norm(), el = (so3_left_jacobian_inverse(phi) - Jinv_fd).norm();
+    std::printf("SO(3) |phi| %g: J_r error %.2e, J_l^-1 error %.2e\n", t, er, el);
+    EXPECT_LT(er, 1e-8);
+    EXPECT_LT(el, 1e-8);
+  }
+}
+
+TEST(Jacobians, SpringDamperRigidBodies) {
+  // Ends off the body origins (moment arms), bodies turned by tens of degrees;
+  // random states stretch the spring by up to ~0.6 m of its 1.7 m (geometric
+  // stiffness T/l large) and move everything.
+  check_scene("spring_damper rigid-rigid", R"({ "gravity": [0, 0, -9.81],
+    "bodies": [ { "name": "a", "type": "rigid", "mass": 2, "inertia": [1, 2, 3],
+                  "orientation": { "euler_zyx_deg": [30, -20, 40] } },
+                { "name": "b", "type": "rigid", "mass": 1, "inertia": [1, 1, 2], "position": [1.5, 0.3, -0.2],
+                  "orientation": { "euler_zyx_deg": [-50, 25, 10] } } ],
+    "forces": [ { "name": "s", "type": "spring_damper", "from": { "body": "a", "point": [0.3, -0.2, 0.1] },
+                  "to": { "body": "b", "point": [-0.2, 0.4, 0.3] }, "stiffness": 1000, "damping": 30,
+                  "free_length": 1.2 } ] })", 0.3, 0.5);
+}
+
+TEST(Jacobians, SpringDamperPointMassGroundAndGap) {
+  // A point mass hung from the ground and from a rigid body by a
+  // tension-only rope with free play (engaged: stretched beyond the gap).
+  check_scene("spring_damper point mass / ground / gap", R"({ "gravity": [0, 0, -9.81],
+    "bodies": [ { "name": "p", "type": "point_mass", "mass": 3, "position": [0.4, 0.2, -2] },
+                { "name": "b", "type": "rigid", "mass": 1, "inertia": [1, 1, 2], "position": [1, 0, 0],
+                  "orientation": { "euler_zyx_deg": [20, 35, -15] } } ],
+    "forces": [ { "name": "s1", "type": "spring_damper", "from": [0, 0, 0], "to": { "body": "p" },
+                  "stiffness": 500, "damping": 10, "free_length": 1.0 },
+                { "name": "s2", "type": "spring_damper", "from": { "body": "b", "point": [0.2, 0.1, -0.3] },
+                  "to": { "body": "p" }, "stiffness": 800, "damping": 5, "free_length": 1.0,
+                  "acts": "tension", "gap": 0.05 } ] })", 0.2, 0.4);
+}
+
+TEST(Jacobians, BushingSixDof) {
+  // Two turned bodies, a common point off both origins; random relative
+  // rotations up to ~0.5 rad per axis (J_l^-1 far from the identity), a
+  // dead band on two axes that the random states leave.
+  check_scene("bushing", R"({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "a", "type": "rigid", "mass": 1, "inertia": [1, 1, 1],
+                  "orientation": { "euler_zyx_deg": [40, 10, -30] } },
+                { "name": "b", "type": "rigid", "mass": 1, "inertia": [1, 2, 1], "position": [1, 0.5, 0],
+                  "orientation": { "euler_zyx_deg": [-20, 30, 15] } } ],
+    "forces": [ { "name": "k", "type": "bushing", "body1": "a", "body2": "b", "at": [0.6, 0.2, 0.3],
+                  "stiffness": [100, 200, 300, 10, 20, 30], "damping": [1, 2, 3, 0.5, 0.2, 0.1],
+                  "gap": [0.001, 0, 0, 0, 0.002, 0] } ] })", 0.3, 0.5);
+}
+
+TEST(Jacobians, LineSdes) {
+  // A line of 5 elements with shear, bending and torsion stiffness and SDE
+  // damping, its elements turned by up to 0.3 rad each and moved by 0.05 m
+  // (the axial stiffness is EA / l: stretches of 0.05 m give large tensions).
+  check_scene("line SDEs", R"({ "gravity": [0, 0, -9.81],
+    "assemblies": [ { "name": "pipe", "type": "line", "elements": 5, "path": [[0, 0, 0], [3, 1, -1], [5, 2, -3]],
+      "buoyancy": false,
+      "section": { "mass_per_length": 10, "diameter": 0.1, "EA": 1e5, "EI": [2e3, 3e3], "GJ": 1e3 },
+      "damping": { "ratio": 0.05 } } ] })", 0.05, 0.3);
+}
+
+namespace {
+
+// A line of 20 elements from the seabed (resting part with contact and
+// friction) up to a heaving top, Morison drag and added mass on every
+// element: the SDEs are analytic, Morison and seabed by differences.
+std::string touchdown_scene(const char* jac) {
+  char buf[2048];
+  std::snprintf(buf, sizeof buf, R"JSON({
+    "environment": { "water": { "depth": 100 },
+      "seabed": { "stiffness": 1.1e5, "damping": 500, "friction": { "axial": 0.2, "lateral": 0.4 } } },
+    "motions": { "top": { "type": "harmonic", "ramp": 1, "heave": [ { "amplitude": 0.5, "period": 4.0 } ] } },
+    "bodies": [ { "name": "vessel", "type": "kinematic", "position": [90, 0, 0], "motion": "top" } ],
+    "assemblies": [ { "name": "pipe", "type": "line", "elements": 20, "from": [0, 0, -100], "to": [90, 0, 0],
+      "shape": "catenary", "length": 160, "seabed_contact": true,
+      "section": { "mass_per_length": 30, "diameter": 0.1, "EA": 1e8, "EI": 1e4 },
+      "hydro": { "cd_normal": 1.0, "ca_normal": 1.0 }, "damping": { "ratio": 0.02 },
+      "ends": { "first": { "joint": "spherical" }, "last": { "joint": "spherical", "body": "vessel" } } } ],
+    "analysis": [ { "type": "static", "jacobian": "%s" },
+                  { "type": "dynamic", "t_end": 2,
+                    "solver": { "type": "generalized_alpha", "dt": 0.01, "jacobian": "%s" } } ] })JSON", jac, jac);
+  return buf;
+}
+
+double max_position_difference(const Model& m, const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0;
+  for (const auto& body : m.bodies)
+    if (body.dynamic())
+      for (int i = 0; i < 3; ++i) d = std::max(d, std::abs(a[body.state_offset + i] - b[body.state_offset + i]));
+  return d;
+}
+
+}  // namespace
+
+TEST(Jacobians, StaticAnalyticMatchesFd) {
+  auto ma = test::compile_ok(touchdown_scene("analytic")), mf = test::compile_ok(touchdown_scene("fd"));
+  ASSERT_TRUE(ma && mf);
+  System sa(*ma), sf(*mf);
+  std::vector<double> ya = sa.initial_state(), yf = sf.initial_state();
+  const StaticResult ra = test::solve_static(*ma, sa, ya), rf = test::solve_static(*mf, sf, yf);
+  ASSERT_TRUE(ra.ok && rf.ok) << ra.message << rf.message;
+  const double dx = max_position_difference(*ma, ya, yf);
+  const double ca = double(ra.jacobian_evaluations) / ra.jacobians, cf = double(rf.jacobian_evaluations) / rf.jacobians;
+  std::printf("static: analytic %d iterations, %ld matrices, %.1f evaluations each; fd %d, %ld, %.1f; "
+              "positions differ by %.2e m\n", ra.iterations, ra.jacobians, ca, rf.iterations, rf.jacobians, cf, dx);
+  // Both stop at a residual of 1e-6 of the weight (4.7e4 N); over the
+  // seabed's 1.1e5 N/m per metre and the line's much stiffer axial springs a
+  // residual of 1e-6 W moves a node by at most ~1e-6 W / (k_bed l) ~ 5e-5 m.
+  EXPECT_LT(dx, 5e-5);
+  // Differences of Morison and seabed alone need one colour (6 evaluations)
+  // plus two at y; all by differences, neighbouring elements clash (>= 3 colours, 18).
+  EXPECT_LT(ca, 10);
+  EXPECT_GT(cf, 18);
+}
+
+TEST(Jacobians, GeneralizedAlphaAnalyticMatchesFd) {
+  auto ma = test::compile_ok(touchdown_scene("analytic")), mf = test::compile_ok(touchdown_scene("fd"));
+  ASSERT_TRUE(ma && mf);
+  // From the static equilibrium, as `offdyn run` does.
+  auto run = [](const Model& m) {
+    test::RunOutcome out;
+    System sys(m);
+    std::vector<double> y = sys.initial_state();
+    EXPECT_TRUE(test::solve_static(m, sys, y).ok);
+    out.rec.n = int(y.size());
+    const Stage& st = m.stages.at(1);
+    out.result = st.solver->integrate(sys, y, 0.0, st.t_end, 0.5, out.rec, out.stats);
+    return out;
+  };
+  const test::RunOutcome a = run(*ma), f = run(*mf);
+  ASSERT_TRUE(a.result.ok && f.result.ok) << a.result.message << f.result.message;
+  ASSERT_EQ(a.rec.y.size(), f.rec.y.size());
+  double dx = 0;
+  for (std::size_t k = 0; k < a.rec.y.size(); ++k) dx = std::max(dx, max_position_difference(*ma, a.rec.y[k], f.rec.y[k]));
+  const double ca = double(a.stats.jacobian_evaluations) / a.stats.jacobians;
+  const double cf = double(f.stats.jacobian_evaluations) / f.stats.jacobians;
+  std::printf("generalized_alpha: analytic %ld evaluations, %ld matrices, %.1f evaluations each; fd %ld, %ld, %.1f; "
+              "positions differ by %.2e m\n", a.stats.rhs_evaluations, a.stats.jacobians, ca, f.stats.rhs_evaluations,
+              f.stats.jacobians, cf, dx);
+  // Each step's Newton stops when the accelerations have settled to 1e-6 (1 + max |a|):
+  // positions to beta h^2 of that, ~1e-9 m per step with |a| ~ 10 m/s^2; over 200 steps
+  // the two runs (different iteration matrices, so different last iterates) may
+  // drift apart by ~1e-7 m; asserted 1e-5 m.
+  EXPECT_LT(dx, 1e-5);
+  EXPECT_LT(ca, cf);
+  EXPECT_LT(ca, 10);
+}
