@@ -51,6 +51,7 @@ struct StaticResult {
   bool relaxed = false;       // dynamic relaxation was needed
   long jacobians = 0;         // Newton matrices made
   long jacobian_evaluations = 0;  // force evaluations spent on their finite differences
+  int jacobian_fallbacks = 0;     // load steps started over with finite differences of everything
   std::string message;
 };
 

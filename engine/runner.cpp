@@ -240,6 +240,7 @@ int run_model(const Model& model, const RunOptions& opt) {
                         {"dynamic_relaxation", r.relaxed},
                         {"jacobians", r.jacobians},
                         {"jacobian_evaluations", r.jacobian_evaluations},
+                        {"jacobian_fallbacks", r.jacobian_fallbacks},
                         {"wall_seconds", seconds_since(t0)},
                         {"ok", r.ok}});
       write_static(sys, t, y, opt.out_dir);  // leaves the outputs of the equilibrium in the workspace

@@ -47,6 +47,7 @@ class Newton : public StaticSolver {
     zero_velocities(m, y);
     pattern_ = std::make_unique<NewtonPattern>(sys, analytic);  // symbolic analysis once per stage
     lu_ = std::make_unique<SparseLU>();
+    fd_pattern_.reset(), fd_lu_.reset();
     const double t0 = t;
     for (int step = 1; step <= load_steps; ++step) {
       const double f = double(step) / load_steps;
@@ -55,12 +56,25 @@ class Newton : public StaticSolver {
       // Joints the stage engages close over the load steps: phi - (1 - f) phi_0.
       if (ConstraintSolver* cs = sys.constraint_solver()) cs->scale_offsets(1 - f);
       ++res.load_steps;
+      const std::vector<double> y_start = y;
       bool ok = newton(sys, y, ts, res);
+      if (!ok && pattern_->analytic) {
+        // Exact derivatives do not see a jump of a law (the rotation vector
+        // of an SDE turned by pi, where it changes sign); finite differences
+        // do. Where Newton fails with the analytic matrix, the load step
+        // starts over with differences of everything, as without them.
+        ++res.jacobian_fallbacks;
+        if (!fd_pattern_) fd_pattern_ = std::make_unique<NewtonPattern>(sys, false), fd_lu_ = std::make_unique<SparseLU>();
+        use_fd_ = true;
+        y = y_start;
+        ok = newton(sys, y, ts, res);
+      }
       if (!ok && relaxation) {
         res.relaxed = true;
         relax(sys, y, ts);
         ok = newton(sys, y, ts, res);
       }
+      use_fd_ = false;  // the next load step tries the analytic matrix again
       if (!ok) {
         std::ostringstream msg;
         msg << "no equilibrium found at load step " << step << " of " << load_steps << " (gravity x" << f
@@ -68,6 +82,7 @@ class Newton : public StaticSolver {
             << res.constraint_residual << " after " << res.iterations << " Newton iterations";
         res.ok = false;
         res.message = msg.str();
+        use_fd_ = false;
         sys.set_gravity_scale(1.0);
         if (ConstraintSolver* cs = sys.constraint_solver()) cs->scale_offsets(0);  // report the true gaps
         return res;
@@ -201,7 +216,8 @@ class Newton : public StaticSolver {
   // so dr/ddq = +K.
   Eigen::VectorXd step(System& sys, const std::vector<double>& y, double t, const Eigen::VectorXd& lambda,
                        const Eigen::VectorXd& r, double mu, StaticResult& res) {
-    NewtonPattern& P = *pattern_;
+    NewtonPattern& P = use_fd_ ? *fd_pattern_ : *pattern_;
+    SparseLU& lu = use_fd_ ? *fd_lu_ : *lu_;
     const int nu = P.nu, nc = P.m, n = P.n;
     double* A = P.A.valuePtr();
     std::fill(A, A + P.A.nonZeros(), 0.0);
@@ -259,7 +275,7 @@ class Newton : public StaticSolver {
     Eigen::VectorXd rs = r;
     rs.tail(nc) *= S;
     Eigen::VectorXd dx = -rs;
-    const bool sparse_ok = lu_->factor(P.A) && lu_->solve(dx.data()) && dx.allFinite() &&
+    const bool sparse_ok = lu.factor(P.A) && lu.solve(dx.data()) && dx.allFinite() &&
                            (P.A * dx + rs).norm() <= 1e-8 * (rs.norm() + 1e-300);
     // The dense fallback costs n^3: beyond a few thousand unknowns the step
     // fails instead (Newton then falls back to dynamic relaxation).
@@ -315,8 +331,9 @@ class Newton : public StaticSolver {
     zero_velocities(m, y);
   }
 
-  std::unique_ptr<NewtonPattern> pattern_;
-  std::unique_ptr<SparseLU> lu_;
+  std::unique_ptr<NewtonPattern> pattern_, fd_pattern_;  // fd_pattern_: the fallback (all differences)
+  std::unique_ptr<SparseLU> lu_, fd_lu_;
+  bool use_fd_ = false;
   std::vector<double> gt_;
   std::vector<bool> rotation_;     // velocity coordinates that are rotations
   std::vector<double> mass_diag_;  // mass or principal inertia per velocity coordinate

@@ -100,13 +100,18 @@ Errors compare(System& sys, const std::vector<double>& y, double h) {
 // printed.
 constexpr double kStep = 1e-5, kTol = 1e-7;
 
-void check_scene(const char* name, const std::string& scene, double dr, double dth) {
+// turn: an extra rotation (body axes) of the last body after the random
+// state, for relative rotations near pi.
+void check_scene(const char* name, const std::string& scene, double dr, double dth, const Vec3& turn = Vec3::Zero()) {
   auto m = test::compile_ok(scene);
   ASSERT_TRUE(m);
   System sys(*m);
   ASSERT_TRUE(sys.has_analytic_jacobians());
   for (unsigned seed : {1u, 2u, 3u}) {
-    const std::vector<double> y = random_state(sys, seed, dr, dth);
+    std::vector<double> y = random_state(sys, seed, dr, dth);
+    std::vector<double> dq(sys.velocity_size(), 0.0);
+    for (int i = 0; i < 3; ++i) dq[sys.velocity_size() - 3 + i] = turn[i];
+    sys.displace(y.data(), dq.data(), 1.0);
     const Errors e = compare(sys, y, kStep);
     std::printf("%s seed %u: |K| %.3g error %.2e, |C| %.3g error %.2e\n", name, seed, e.kmax, e.k, e.cmax, e.c);
     EXPECT_GT(e.kmax, 0);
@@ -180,6 +185,20 @@ TEST(Jacobians, BushingSixDof) {
     "forces": [ { "name": "k", "type": "bushing", "body1": "a", "body2": "b", "at": [0.6, 0.2, 0.3],
                   "stiffness": [100, 200, 300, 10, 20, 30], "damping": [1, 2, 3, 0.5, 0.2, 0.1],
                   "gap": [0.001, 0, 0, 0, 0.002, 0] } ] })", 0.3, 0.5);
+}
+
+TEST(Jacobians, BushingNearHalfTurn) {
+  // Relative rotations of 2.6-3.0 rad (J_l^-1's coefficient 1/t^2 - 1/(2 t
+  // tan(t/2)) far from its small-angle value 1/12), short of pi, where the
+  // rotation vector flips sign (the law jumps there: no derivative).
+  check_scene("bushing near pi", R"({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "a", "type": "rigid", "mass": 1, "inertia": [1, 1, 1],
+                  "orientation": { "euler_zyx_deg": [40, 10, -30] } },
+                { "name": "b", "type": "rigid", "mass": 1, "inertia": [1, 2, 1], "position": [1, 0.5, 0],
+                  "orientation": { "euler_zyx_deg": [-20, 30, 15] } } ],
+    "forces": [ { "name": "k", "type": "bushing", "body1": "a", "body2": "b", "at": [0.6, 0.2, 0.3],
+                  "stiffness": [100, 200, 300, 10, 20, 30], "damping": [1, 2, 3, 0.5, 0.2, 0.1] } ] })", 0.1, 0.05,
+              Vec3(1.0, 2.0, 1.5).normalized() * 2.8);
 }
 
 TEST(Jacobians, LineSdes) {
@@ -279,3 +298,4 @@ TEST(Jacobians, GeneralizedAlphaAnalyticMatchesFd) {
   EXPECT_LT(ca, cf);
   EXPECT_LT(ca, 10);
 }
+
