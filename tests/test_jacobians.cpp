@@ -299,3 +299,46 @@ TEST(Jacobians, GeneralizedAlphaAnalyticMatchesFd) {
   EXPECT_LT(ca, 10);
 }
 
+
+TEST(Jacobians, GeneralizedAlphaSpinningBushingChain) {
+  // Three rigid bodies in a chain of bushings, hung from the ground by a
+  // spring-damper, spinning at 3 rad/s and swinging: rotation increments
+  // h omega of 0.03 rad per step, where the tangent map T(h x) of the
+  // iteration matrix matters. With the bushings and the spring analytic,
+  // only the inertia terms are differenced: one colour.
+  auto scene = [](const char* jac) {
+    char buf[2048];
+    std::snprintf(buf, sizeof buf, R"JSON({ "gravity": [0, 0, -9.81],
+      "bodies": [ { "name": "a", "type": "rigid", "mass": 2, "inertia": [0.2, 0.3, 0.4], "position": [0, 0, -1],
+                    "angular_velocity": [0, 0, 3], "orientation": { "euler_zyx_deg": [10, 20, 0] } },
+                  { "name": "b", "type": "rigid", "mass": 1, "inertia": [0.1, 0.2, 0.2], "position": [1, 0, -1],
+                    "angular_velocity": [1, 0, 3] },
+                  { "name": "c", "type": "rigid", "mass": 1, "inertia": [0.1, 0.1, 0.2], "position": [2, 0, -1],
+                    "velocity": [0, 1, 0] } ],
+      "forces": [ { "name": "s", "type": "spring_damper", "from": [0, 0, 0], "to": { "body": "a", "point": [0.1, 0, 0.2] },
+                    "stiffness": 2000, "damping": 5 },
+                  { "name": "k1", "type": "bushing", "body1": "a", "body2": "b", "at": [0.5, 0, -1],
+                    "stiffness": [5e4, 5e4, 5e4, 500, 800, 800], "damping": [10, 10, 10, 1, 1, 1] },
+                  { "name": "k2", "type": "bushing", "body1": "b", "body2": "c", "at": [1.5, 0, -1],
+                    "stiffness": [5e4, 5e4, 5e4, 500, 800, 800], "damping": [10, 10, 10, 1, 1, 1] } ],
+      "analysis": [ { "type": "dynamic", "t_end": 1,
+                      "solver": { "type": "generalized_alpha", "dt": 0.01, "jacobian": "%s" } } ] })JSON", jac);
+    return std::string(buf);
+  };
+  auto ma = test::compile_ok(scene("analytic")), mf = test::compile_ok(scene("fd"));
+  ASSERT_TRUE(ma && mf);
+  const test::RunOutcome a = test::integrate(*ma, 0.1), f = test::integrate(*mf, 0.1);
+  ASSERT_TRUE(a.result.ok && f.result.ok) << a.result.message << f.result.message;
+  double dx = 0;
+  for (std::size_t k = 0; k < a.rec.y.size(); ++k) dx = std::max(dx, max_position_difference(*ma, a.rec.y[k], f.rec.y[k]));
+  std::printf("spinning chain: analytic %ld evaluations, %ld matrices, %ld for them; fd %ld, %ld, %ld; "
+              "positions differ by %.2e m\n", a.stats.rhs_evaluations, a.stats.jacobians, a.stats.jacobian_evaluations,
+              f.stats.rhs_evaluations, f.stats.jacobians, f.stats.jacobian_evaluations, dx);
+  // Newton tolerance 1e-6 (1 + max |a|) on the accelerations, beta h^2 of
+  // that in the positions per step: ~1e-9 m over 100 steps.
+  EXPECT_LT(dx, 1e-6);
+  EXPECT_EQ(a.stats.jacobian_evaluations, 7 * a.stats.jacobians);  // one colour, 6 + the iterate
+  EXPECT_EQ(f.stats.jacobian_evaluations, 19 * f.stats.jacobians);  // three colours
+  // An exact matrix needs no more refreshes than the differenced one.
+  EXPECT_LE(a.stats.jacobians, f.stats.jacobians);
+}
