@@ -1,6 +1,7 @@
 // `static`: equilibrium f(q, t) - G^T lambda = 0, Phi(q, t) = 0 by Newton's
-// method on positions and multipliers (finite-difference Jacobian of the
-// forces, analytic G), with a backtracking line search, load stepping
+// method on positions and multipliers (Jacobian of the forces analytic for
+// the elements that provide one and by coloured finite differences of the
+// rest, or all by differences with `jacobian: "fd"`; analytic G), with a backtracking line search, load stepping
 // (gravity ramped over `load_steps`, prescribed motions evaluated at
 // t = time * i / load_steps: the seed's staged displacements) and dynamic
 // relaxation (damped pseudo-dynamics with kinetic-energy resets) as a
@@ -38,13 +39,15 @@ class Newton : public StaticSolver {
   double tolerance = 1e-6, time = 0;
   int load_steps = 1, max_iterations = 50;
   bool relaxation = true, gravity_ramp = true;
+  bool analytic = true;  // analytic element Jacobians where elements provide them
 
   StaticResult solve(System& sys, std::vector<double>& y, double& t) override {
     StaticResult res;
     const Model& m = sys.model();
     zero_velocities(m, y);
-    pattern_ = std::make_unique<NewtonPattern>(sys);  // symbolic analysis once per stage
+    pattern_ = std::make_unique<NewtonPattern>(sys, analytic);  // symbolic analysis once per stage
     lu_ = std::make_unique<SparseLU>();
+    fd_pattern_.reset(), fd_lu_.reset();
     const double t0 = t;
     for (int step = 1; step <= load_steps; ++step) {
       const double f = double(step) / load_steps;
@@ -53,12 +56,25 @@ class Newton : public StaticSolver {
       // Joints the stage engages close over the load steps: phi - (1 - f) phi_0.
       if (ConstraintSolver* cs = sys.constraint_solver()) cs->scale_offsets(1 - f);
       ++res.load_steps;
+      const std::vector<double> y_start = y;
       bool ok = newton(sys, y, ts, res);
+      if (!ok && pattern_->analytic) {
+        // Exact derivatives do not see a jump of a law (the rotation vector
+        // of an SDE turned by pi, where it changes sign); finite differences
+        // do. Where Newton fails with the analytic matrix, the load step
+        // starts over with differences of everything, as without them.
+        ++res.jacobian_fallbacks;
+        if (!fd_pattern_) fd_pattern_ = std::make_unique<NewtonPattern>(sys, false), fd_lu_ = std::make_unique<SparseLU>();
+        use_fd_ = true;
+        y = y_start;
+        ok = newton(sys, y, ts, res);
+      }
       if (!ok && relaxation) {
         res.relaxed = true;
         relax(sys, y, ts);
         ok = newton(sys, y, ts, res);
       }
+      use_fd_ = false;  // the next load step tries the analytic matrix again
       if (!ok) {
         std::ostringstream msg;
         msg << "no equilibrium found at load step " << step << " of " << load_steps << " (gravity x" << f
@@ -66,6 +82,7 @@ class Newton : public StaticSolver {
             << res.constraint_residual << " after " << res.iterations << " Newton iterations";
         res.ok = false;
         res.message = msg.str();
+        use_fd_ = false;
         sys.set_gravity_scale(1.0);
         if (ConstraintSolver* cs = sys.constraint_solver()) cs->scale_offsets(0);  // report the true gaps
         return res;
@@ -78,7 +95,8 @@ class Newton : public StaticSolver {
 
   std::string describe() const override {
     std::ostringstream s;
-    s << "static newton tolerance=" << tolerance << " load_steps=" << load_steps;
+    s << "static newton tolerance=" << tolerance << " load_steps=" << load_steps
+      << " jacobian=" << (analytic ? "analytic" : "fd");
     return s.str();
   }
 
@@ -154,7 +172,7 @@ class Newton : public StaticSolver {
       res.constraint_residual = nc ? r.tail(nc).cwiseAbs().maxCoeff() : 0.0;
       if (res.force_residual <= tolerance * F && res.constraint_residual <= phi_tol) return true;
       ++res.iterations;
-      dx = step(sys, y, t, lambda, r, mu);
+      dx = step(sys, y, t, lambda, r, mu, res);
       if (!dx.allFinite()) return false;
       // Backtracking line search on the scaled residual.
       const double m0 = merit(r, nu, F);
@@ -191,29 +209,50 @@ class Newton : public StaticSolver {
   // (unit-scale) constraint rows of a stiff model are not lost in round-off.
   // If KLU finds the matrix singular (free mechanisms, redundant joints), the
   // same matrix is solved densely for the least-norm step.
+  //
+  // With analytic element Jacobians (NewtonPattern::analytic) the
+  // differences are of the residual without those elements (one more
+  // residual for its value at y) and their K = df/ddq is added: r = f - ...
+  // so dr/ddq = +K.
   Eigen::VectorXd step(System& sys, const std::vector<double>& y, double t, const Eigen::VectorXd& lambda,
-                       const Eigen::VectorXd& r, double mu) {
-    NewtonPattern& P = *pattern_;
+                       const Eigen::VectorXd& r, double mu, StaticResult& res) {
+    NewtonPattern& P = use_fd_ ? *fd_pattern_ : *pattern_;
+    SparseLU& lu = use_fd_ ? *fd_lu_ : *lu_;
     const int nu = P.nu, nc = P.m, n = P.n;
     double* A = P.A.valuePtr();
     std::fill(A, A + P.A.nonZeros(), 0.0);
     std::vector<double> y_try(y.size()), e(nu, 0.0);
-    Eigen::VectorXd r_try(n);
+    Eigen::VectorXd r_try(n), r_fd;
+    ++res.jacobians;
+    if (P.analytic) {
+      sys.skip_analytic(true);
+      r_fd.resize(n);
+      residual(sys, y, t, lambda, r_fd);
+      ++res.jacobian_evaluations;
+    }
+    const Eigen::VectorXd& r0 = P.analytic ? r_fd : r;
     for (const auto& cols : P.groups) {
       for (int c : cols) e[c] = 1e-7 * (rotation_[c] ? 1.0 : std::max(1.0, position_scale_));
       y_try = y;
       sys.displace(y_try.data(), e.data(), 1.0);
       residual(sys, y_try, t, lambda, r_try);
+      ++res.jacobian_evaluations;
       for (int c : cols) {
         for (std::size_t k = 0; k < P.col_rows[c].size(); ++k) {
           const int row = P.col_rows[c][k];
-          A[P.index[c][k]] = (r_try[row] - r[row]) / e[c];
+          A[P.index[c][k]] = (r_try[row] - r0[row]) / e[c];
         }
         e[c] = 0;
       }
     }
+    sys.skip_analytic(false);
     Eigen::VectorXd r_here(n);
     residual(sys, y, t, lambda, r_here);  // restores the constraint rows at y
+    ++res.jacobian_evaluations;
+    if (P.analytic) {
+      PatternSink sink(P, 1.0, 0.0);
+      sys.load_jacobian(t, y.data(), sink);
+    }
     ConstraintSolver* cs = sys.constraint_solver();
     Eigen::VectorXd unit = Eigen::VectorXd::Zero(nc);
     for (int k = 0; k < nc; ++k) {
@@ -236,7 +275,7 @@ class Newton : public StaticSolver {
     Eigen::VectorXd rs = r;
     rs.tail(nc) *= S;
     Eigen::VectorXd dx = -rs;
-    const bool sparse_ok = lu_->factor(P.A) && lu_->solve(dx.data()) && dx.allFinite() &&
+    const bool sparse_ok = lu.factor(P.A) && lu.solve(dx.data()) && dx.allFinite() &&
                            (P.A * dx + rs).norm() <= 1e-8 * (rs.norm() + 1e-300);
     // The dense fallback costs n^3: beyond a few thousand unknowns the step
     // fails instead (Newton then falls back to dynamic relaxation).
@@ -292,8 +331,9 @@ class Newton : public StaticSolver {
     zero_velocities(m, y);
   }
 
-  std::unique_ptr<NewtonPattern> pattern_;
-  std::unique_ptr<SparseLU> lu_;
+  std::unique_ptr<NewtonPattern> pattern_, fd_pattern_;  // fd_pattern_: the fallback (all differences)
+  std::unique_ptr<SparseLU> lu_, fd_lu_;
+  bool use_fd_ = false;
   std::vector<double> gt_;
   std::vector<bool> rotation_;     // velocity coordinates that are rotations
   std::vector<double> mass_diag_;  // mass or principal inertia per velocity coordinate
@@ -316,7 +356,10 @@ void register_static_solver(Registry& reg) {
               param("max_iterations", PType::Integer, "Newton iterations per load step").ge(1).def(50),
               param("relaxation", PType::Bool, "fall back to dynamic relaxation when Newton stalls").def(true),
               param("gravity_ramp", PType::Bool, "ramp gravity over the load steps (false: full gravity throughout)")
-                  .def(true)};
+                  .def(true),
+              param("jacobian", PType::Choice, "Newton matrix: analytic derivatives of the elements that provide "
+                    "them and coloured finite differences of the rest, or finite differences of everything")
+                  .one_of({"analytic", "fd"}).def("analytic")};
   t.make_static = [](const ParamReader& r) {
     auto s = std::make_shared<Newton>();
     s->tolerance = r.number("tolerance");
@@ -325,6 +368,7 @@ void register_static_solver(Registry& reg) {
     s->max_iterations = r.integer("max_iterations");
     s->relaxation = r.flag("relaxation");
     s->gravity_ramp = r.flag("gravity_ramp");
+    s->analytic = r.str("jacobian") == "analytic";
     return s;
   };
   reg.add(std::move(t));
