@@ -213,7 +213,6 @@ int run_cli(int argc, char** argv) {
     co.out_dir = cmp_out.empty() ? std::filesystem::path("results") / (scene.path.stem().string() + "-compare")
                                  : std::filesystem::path(cmp_out);
     const int rc = compare_solvers(doc, reg, scene.path.parent_path(), co, std::cout, std::cerr);
-    std::cerr << "offdyn: wrote " << (co.out_dir / "compare.csv").string() << '\n';
     return rc;
   }
 

@@ -203,6 +203,7 @@ int compare_solvers(const json& scene, const Registry& reg, const std::filesyste
   }
   table << "deviation: largest |difference| from the reference run over the output times (and in % of the "
            "reference's range)\n";
+  err << "offdyn: wrote " << (opt.out_dir / "compare.csv").string() << '\n';
   return all_ok ? 0 : 3;
 }
 

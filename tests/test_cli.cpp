@@ -284,5 +284,7 @@ TEST(Cli, CompareRunsEverySolverAgainstAReference) {
   EXPECT_NEAR(eq["k.tension"].get<double>(), 98.1, 1e-3);
   const std::string rows = read(sdir + "/timeseries.csv");
   EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 2);
-  EXPECT_EQ(run_offdyn("compare " + src("models/examples/snap_load.json") + " --solvers rk9").code, 2);
+  const Result bad = run_offdyn("compare " + src("models/examples/snap_load.json") + " --solvers rk9");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(bad.output.find("wrote"), std::string::npos) << bad.output;  // nothing was written
 }
