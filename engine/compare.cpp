@@ -8,6 +8,7 @@
 
 #include "engine/integrator.hpp"
 #include "engine/scene.hpp"
+#include "engine/stages.hpp"
 #include "engine/system.hpp"
 
 namespace offdyn {
@@ -130,30 +131,12 @@ int compare_solvers(const json& scene, const Registry& reg, const std::filesyste
     std::vector<double> y = sys.initial_state();
     Collector sink(sys, chans, keep, width);
     const auto t0 = std::chrono::steady_clock::now();
-    double t = 0;
-    for (const auto& st : model->stages) {
-      if (const std::string e = sys.begin_stage(st, t, y.data()); !e.empty()) {
-        rec.ok = false, rec.message = e;
-        break;
-      }
-      if (st.static_solver) {  // statics first, as in a run: every solver starts from the equilibrium
-        const StaticResult sr = st.static_solver->solve(sys, y, t);
-        if (!sr.ok) {
-          rec.ok = false, rec.message = sr.message;
-          break;
-        }
-        continue;
-      }
-      SolverStats s;
-      const IntegrationResult res = st.solver->integrate(sys, y, t, t + st.t_end, model->output_dt, sink, s);
-      rec.stats.steps += s.steps, rec.stats.rhs_evaluations += s.rhs_evaluations;
-      rec.stats.rejected_steps += s.rejected_steps, rec.stats.jacobians += s.jacobians;
-      t += st.t_end;
-      if (!res.ok) {
-        rec.ok = false, rec.message = res.message;
-        break;
-      }
-    }
+    double t = 0;  // statics first, as in a run: every solver starts from the equilibrium
+    const std::string failed = run_stages(*model, sys, y, t, sink, [&](const Stage&, const StageOutcome& o) {
+      rec.stats.steps += o.stats.steps, rec.stats.rhs_evaluations += o.stats.rhs_evaluations;
+      rec.stats.rejected_steps += o.stats.rejected_steps, rec.stats.jacobians += o.stats.jacobians;
+    });
+    if (!failed.empty()) rec.ok = false, rec.message = failed;
     rec.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rec.rows = std::move(sink.rows);
     if (r == 0 && !rec.ok) {

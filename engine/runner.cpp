@@ -1,6 +1,7 @@
 #include "engine/runner.hpp"
 
 #include "engine/ranges.hpp"
+#include "engine/stages.hpp"
 
 #include <unistd.h>
 
@@ -221,18 +222,17 @@ int run_model(const Model& model, const RunOptions& opt) {
   int code = 0;
   std::string failure;
   const auto wall0 = Clock::now();
-  for (const auto& st : model.stages) {
-    if (const std::string e = sys.begin_stage(st, t, y.data()); !e.empty()) {
-      failure = e;
+  run_stages(model, sys, y, t, writer, [&](const Stage& st, const StageOutcome& o) {
+    if (!o.ok) {
+      failure = st.kind == Stage::Kind::Static && o.ran ? "static stage " + st.pointer + ": " + o.message : o.message;
       code = 3;
-      break;
     }
+    if (!o.ran) return;
     if (st.kind == Stage::Kind::Static) {
-      const auto t0 = Clock::now();
-      const StaticResult r = st.static_solver->solve(sys, y, t);
+      const StaticResult& r = o.statics;
       stages.push_back({{"type", "static"},
                         {"solver", st.static_solver->describe()},
-                        {"t", t},
+                        {"t", o.t_start},
                         {"iterations", r.iterations},
                         {"load_steps", r.load_steps},
                         {"force_residual", r.force_residual},
@@ -241,26 +241,17 @@ int run_model(const Model& model, const RunOptions& opt) {
                         {"jacobians", r.jacobians},
                         {"jacobian_evaluations", r.jacobian_evaluations},
                         {"jacobian_fallbacks", r.jacobian_fallbacks},
-                        {"wall_seconds", seconds_since(t0)},
+                        {"wall_seconds", o.wall_seconds},
                         {"ok", r.ok}});
-      write_static(sys, t, y, opt.out_dir);  // leaves the outputs of the equilibrium in the workspace
-      if (!ranges.empty()) ranges.snapshot("static", t, sys.workspace().outputs.data());
-      if (!r.ok) {
-        failure = "static stage " + st.pointer + ": " + r.message;
-        code = 3;
-        break;
-      }
-      continue;
+      write_static(sys, o.t_start, y, opt.out_dir);  // leaves the outputs of the equilibrium in the workspace
+      if (!ranges.empty()) ranges.snapshot("static", o.t_start, sys.workspace().outputs.data());
+      return;
     }
-    if (st.t_end <= 0) continue;
-    SolverStats stats;
-    const auto t0 = Clock::now();
-    IntegrationResult r = st.solver->integrate(sys, y, t, t + st.t_end, model.output_dt, writer, stats);
-    stats.wall_seconds = seconds_since(t0);
+    const SolverStats& stats = o.stats;
     stages.push_back({{"type", "dynamic"},
                       {"solver", st.solver->describe()},
-                      {"t_start", t},
-                      {"t_end", r.ok ? t + st.t_end : r.t_stop},
+                      {"t_start", o.t_start},
+                      {"t_end", o.t_end},
                       {"steps", stats.steps},
                       {"rhs_evaluations", stats.rhs_evaluations},
                       {"rejected_steps", stats.rejected_steps},
@@ -268,14 +259,8 @@ int run_model(const Model& model, const RunOptions& opt) {
                       {"jacobian_evaluations", stats.jacobian_evaluations},
                       {"switch_events", stats.switch_events},
                       {"wall_seconds", stats.wall_seconds},
-                      {"ok", r.ok}});
-    if (!r.ok) {
-      failure = r.message;
-      code = 3;
-      break;
-    }
-    t += st.t_end;
-  }
+                      {"ok", o.ok}});
+  });
   if (writer.rows() == 0) writer.sample(t, y.data());  // statics only: one row at the equilibrium
   writer.close();
   if (!ranges.empty()) {

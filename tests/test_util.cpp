@@ -2,6 +2,7 @@
 
 #include "cli/setup.hpp"
 #include "engine/scene.hpp"
+#include "engine/stages.hpp"
 
 namespace offdyn::test {
 
@@ -68,19 +69,7 @@ StaticResult solve_static(const Model& m, System& sys, std::vector<double>& y) {
 
 std::string run_stages(const Model& m, System& sys, std::vector<double>& y, double& t) {
   Recorder sink;
-  for (const auto& st : m.stages) {
-    if (std::string e = sys.begin_stage(st, t, y.data()); !e.empty()) return e;
-    if (st.static_solver) {
-      const StaticResult r = st.static_solver->solve(sys, y, t);
-      if (!r.ok) return r.message;
-      continue;
-    }
-    SolverStats stats;
-    const IntegrationResult r = st.solver->integrate(sys, y, t, t + st.t_end, m.output_dt, sink, stats);
-    if (!r.ok) return r.message;
-    t += st.t_end;
-  }
-  return {};
+  return offdyn::run_stages(m, sys, y, t, sink);
 }
 
 std::vector<double> channel_value(System& sys, const std::string& name, double t,

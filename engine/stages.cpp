@@ -1,0 +1,42 @@
+#include "engine/stages.hpp"
+
+#include <chrono>
+
+namespace offdyn {
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+std::string run_stages(const Model& model, System& sys, std::vector<double>& y, double& t, OutputSink& sink,
+                       const StageDone& done) {
+  for (const auto& st : model.stages) {
+    StageOutcome out;
+    out.t_start = out.t_end = t;
+    if (std::string e = sys.begin_stage(st, t, y.data()); !e.empty()) {
+      out.ok = false, out.message = e;
+      if (done) done(st, out);
+      return e;
+    }
+    out.ran = true;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (st.kind == Stage::Kind::Static) {
+      out.statics = st.static_solver->solve(sys, y, t);
+      out.ok = out.statics.ok, out.message = out.statics.message;
+    } else {
+      if (st.t_end <= 0) continue;
+      const IntegrationResult r = st.solver->integrate(sys, y, t, t + st.t_end, model.output_dt, sink, out.stats);
+      out.ok = r.ok, out.message = r.message;
+      out.t_end = r.ok ? t + st.t_end : r.t_stop;
+      if (r.ok) t += st.t_end;
+    }
+    out.wall_seconds = out.stats.wall_seconds = seconds_since(t0);
+    if (done) done(st, out);
+    if (!out.ok) return out.message.empty() ? "stage " + st.pointer + " failed" : out.message;
+  }
+  return {};
+}
+
+}  // namespace offdyn

@@ -1,0 +1,37 @@
+// The analysis stages of a model run one after another from one state:
+// each stage first switches its joints (System::begin_stage), then a static
+// stage finds the equilibrium and a dynamic one integrates over its t_end,
+// the next starting where it ended. The runner, `offdyn compare` and the
+// tests all go through run_stages, so that they agree on what a scene does.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "engine/integrator.hpp"
+#include "engine/model.hpp"
+#include "engine/system.hpp"
+
+namespace offdyn {
+
+struct StageOutcome {
+  bool ok = true;
+  bool ran = false;           // false: begin_stage refused it (message says why)
+  std::string message;        // why it failed, when not ok
+  double t_start = 0, t_end = 0;  // dynamic: where it stopped when not ok
+  double wall_seconds = 0;
+  StaticResult statics;       // static stages
+  SolverStats stats;          // dynamic stages
+};
+
+// Called after each stage that ran (also a failed one), and with ran false
+// when begin_stage refused a stage.
+using StageDone = std::function<void(const Stage&, const StageOutcome&)>;
+
+// Runs every stage of `model` from (t, y), dynamic output to `sink`; stops
+// at the first failure and returns its message ("" when all ran). A dynamic
+// stage with t_end <= 0 is skipped.
+std::string run_stages(const Model& model, System& sys, std::vector<double>& y, double& t, OutputSink& sink,
+                       const StageDone& done = {});
+
+}  // namespace offdyn
