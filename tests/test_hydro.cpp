@@ -236,6 +236,57 @@ TEST(Morison, RotationalAddedMassOfAnOffsetCylinder) {
   EXPECT_NEAR(yd[7], 0, 1e-15);                           // no surge: the axial Ca is 0
 }
 
+TEST(Morison, SubmergedBlockInBodyAxesMatchesTheWorldPath) {
+  // A fully submerged cylinder adds its added mass as a block fixed in the
+  // body (computed once, AddedMass::add_body); one that pierces the surface
+  // is integrated over its wet part in world axes. A turned body with an
+  // offset, tilted cylinder whose top end is 1e-7 m below the surface takes
+  // the first path; raised by 2e-7 m (top 1e-7 m above) it takes the second,
+  // with a wet length shorter by ~1e-7 m / sin(tilt) of 2.2 m. Both must give
+  // the same accelerations under the same load to that relative 1e-7 (the
+  // tolerance 2e-6 allows for the lever arms of the missing sliver).
+  auto scene = [](double z) {
+    char buf[1600];
+    std::snprintf(buf, sizeof buf, R"JSON({ "gravity": [0, 0, 0], "environment": { "water": { "density": 1025 } },
+      "bodies": [ { "name": "b", "type": "rigid", "mass": 800, "inertia": [120, 300, 250], "position": [1, 2, %.9f],
+                    "orientation": { "euler_zyx_deg": [30, -20, 15] }, "velocity": [0.3, -0.2, 0.1] } ],
+      "forces": [ { "name": "cyl", "type": "morison", "body": "b", "from": [0.3, 0.2, -0.1], "to": [2.3, -0.5, 0.4],
+                    "diameter": 0.4, "cd_normal": 0, "ca_normal": 1, "ca_tangential": 0.2, "segments": 6,
+                    "buoyancy": false },
+                  { "name": "t", "type": "external", "body": "b", "force": [100, -50, 80], "moment": [300, 200, -400] } ] })JSON", z);
+    return std::string(buf);
+  };
+  // The top end's height above the origin: R * to (turned by yaw 30, pitch -20, roll 15).
+  auto top_height = [](const System& sys) {
+    const BodyKin& k = sys.workspace().kin[1];
+    const Vec3 a = k.R * Vec3(0.3, 0.2, -0.1), b = k.R * Vec3(2.3, -0.5, 0.4);
+    return std::max(a.z(), b.z());
+  };
+  auto m0 = test::compile_ok(scene(0));
+  System s0(*m0);
+  auto y0 = s0.initial_state();
+  std::vector<double> yd(y0.size());
+  s0.rhs(0, y0.data(), yd.data());
+  const double zc = -top_height(s0);  // body height that puts the top end at the surface
+  std::vector<double> acc[2];
+  for (int i = 0; i < 2; ++i) {
+    auto m = test::compile_ok(scene(zc + (i == 0 ? -1e-7 : 1e-7)));
+    System sys(*m);
+    auto y = sys.initial_state();
+    std::vector<double> ydot(y.size());
+    sys.rhs(0, y.data(), ydot.data());
+    const auto wet = test::channel_value(sys, "cyl.wet_length", 0, y);
+    if (i == 0) EXPECT_DOUBLE_EQ(wet[0], std::sqrt(4.0 + 0.49 + 0.25));
+    if (i == 1) EXPECT_LT(wet[0], std::sqrt(4.0 + 0.49 + 0.25));
+    acc[i] = ydot;
+  }
+  double scale = 0, diff = 0;
+  for (std::size_t j = 0; j < acc[0].size(); ++j)
+    scale = std::max(scale, std::abs(acc[0][j])), diff = std::max(diff, std::abs(acc[0][j] - acc[1][j]));
+  EXPECT_LT(diff, 2e-6 * scale) << diff << " of " << scale;
+  EXPECT_GT(scale, 0.1);
+}
+
 // ---- Seabed ----------------------------------------------------------------------
 
 namespace {
