@@ -12,25 +12,6 @@ using namespace offdyn;
 
 namespace {
 
-// The V2 physical pendulum of test_joints: a rigid bob (m = 1 kg,
-// I = 0.01 kg m^2) on a revolute joint L = 2 m above its centre, released at
-// rest at theta0. Period 4 sqrt(Leq/g) K(sin(theta0/2)), Leq = (I + m L^2)/(m L).
-std::string pendulum(double theta0_deg, const std::string& solver, double t_end) {
-  char s[1024];
-  std::snprintf(s, sizeof s, R"JSON({ "parameters": { "L": 2.0, "th": "=%.17g*pi/180" },
-    "bodies": [ { "name": "bob", "type": "rigid", "mass": 1, "inertia": [0.01, 0.01, 0.01],
-                  "position": ["=L*sin(th)", 0, "=-L*cos(th)"] } ],
-    "joints": [ { "name": "pin", "type": "revolute", "body1": "ground", "body2": "bob", "at": [0, 0, 0], "axis": [0, 1, 0] } ],
-    "analysis": [ { "type": "dynamic", "t_end": %.17g, "solver": %s } ] })JSON",
-                theta0_deg, t_end, solver.c_str());
-  return s;
-}
-
-double pendulum_period(double theta0_deg) {
-  const double L = 2, I = 0.01, m = 1, g = 9.81, Leq = (I + m * L * L) / (m * L);
-  return 4 * std::sqrt(Leq / g) * std::comp_ellint_1(std::sin(theta0_deg * M_PI / 360));
-}
-
 std::string ga(const std::string& extra) {
   return R"({ "type": "generalized_alpha", "adaptive": true, "dt": 1e-3, "rho_inf": 1.0, )" + extra + " }";
 }
@@ -45,8 +26,8 @@ struct PendulumRun {
 // (x = 0) at odd multiples of T/4, where it moves fastest, so |x| there is
 // the phase error times the speed.
 PendulumRun run_pendulum(double theta0, const std::string& solver) {
-  const double T = pendulum_period(theta0);
-  auto m = test::compile_ok(pendulum(theta0, solver, 3 * T));
+  const double T = test::pendulum_period(theta0);
+  auto m = test::compile_ok(test::pendulum(theta0, solver, 3 * T));
   PendulumRun out;
   if (!m) return out;
   const auto r = test::integrate(*m, T / 4);
@@ -92,10 +73,10 @@ TEST(GaAdaptive, PendulumErrorFallsWithTheTolerance) {
     // rebuilds when the pendulum has turned since the last) and their error.
     char fixed[160];
     std::snprintf(fixed, sizeof fixed, R"({ "type": "generalized_alpha", "dt": %.17g, "rho_inf": 1.0, "newton_tolerance": 1e-8 })",
-                  3 * pendulum_period(60) / p.stats.steps);
+                  3 * test::pendulum_period(60) / p.stats.steps);
     const PendulumRun f = run_pendulum(60, fixed);
     std::printf("[GA adaptive]   fixed dt %.2e: |x| at the bottom %.2e m, %ld steps, %ld matrices, %ld evaluations\n",
-                3 * pendulum_period(60) / p.stats.steps, f.error, f.stats.steps, f.stats.jacobians, f.stats.rhs_evaluations);
+                3 * test::pendulum_period(60) / p.stats.steps, f.error, f.stats.steps, f.stats.jacobians, f.stats.rhs_evaluations);
     EXPECT_LT(p.phi, 1e-8);
     EXPECT_LT(p.error, 4 * rtol * path);
     // Hysteresis: the step control adds less than a matrix per 5 steps.

@@ -173,32 +173,32 @@ TEST(Jacobians, SpringDamperPointMassGroundAndGap) {
                   "acts": "tension", "gap": 0.05 } ] })", 0.2, 0.4);
 }
 
-TEST(Jacobians, BushingSixDof) {
-  // Two turned bodies, a common point off both origins; random relative
-  // rotations up to ~0.5 rad per axis (J_l^-1 far from the identity), a
-  // dead band on two axes that the random states leave.
-  check_scene("bushing", R"({ "gravity": [0, 0, 0],
+namespace {
+// Two turned bodies joined by a bushing at a point off both origins;
+// `extra` adds keys to the bushing.
+std::string bushing_scene(const std::string& extra) {
+  return R"({ "gravity": [0, 0, 0],
     "bodies": [ { "name": "a", "type": "rigid", "mass": 1, "inertia": [1, 1, 1],
                   "orientation": { "euler_zyx_deg": [40, 10, -30] } },
                 { "name": "b", "type": "rigid", "mass": 1, "inertia": [1, 2, 1], "position": [1, 0.5, 0],
                   "orientation": { "euler_zyx_deg": [-20, 30, 15] } } ],
     "forces": [ { "name": "k", "type": "bushing", "body1": "a", "body2": "b", "at": [0.6, 0.2, 0.3],
-                  "stiffness": [100, 200, 300, 10, 20, 30], "damping": [1, 2, 3, 0.5, 0.2, 0.1],
-                  "gap": [0.001, 0, 0, 0, 0.002, 0] } ] })", 0.3, 0.5);
+                  "stiffness": [100, 200, 300, 10, 20, 30], "damping": [1, 2, 3, 0.5, 0.2, 0.1])" + extra + " } ] }";
+}
+}  // namespace
+
+TEST(Jacobians, BushingSixDof) {
+  // Two turned bodies, a common point off both origins; random relative
+  // rotations up to ~0.5 rad per axis (J_l^-1 far from the identity), a
+  // dead band on two axes that the random states leave.
+  check_scene("bushing", bushing_scene(R"(, "gap": [0.001, 0, 0, 0, 0.002, 0])"), 0.3, 0.5);
 }
 
 TEST(Jacobians, BushingNearHalfTurn) {
   // Relative rotations of 2.6-3.0 rad (J_l^-1's coefficient 1/t^2 - 1/(2 t
   // tan(t/2)) far from its small-angle value 1/12), short of pi, where the
   // rotation vector flips sign (the law jumps there: no derivative).
-  check_scene("bushing near pi", R"({ "gravity": [0, 0, 0],
-    "bodies": [ { "name": "a", "type": "rigid", "mass": 1, "inertia": [1, 1, 1],
-                  "orientation": { "euler_zyx_deg": [40, 10, -30] } },
-                { "name": "b", "type": "rigid", "mass": 1, "inertia": [1, 2, 1], "position": [1, 0.5, 0],
-                  "orientation": { "euler_zyx_deg": [-20, 30, 15] } } ],
-    "forces": [ { "name": "k", "type": "bushing", "body1": "a", "body2": "b", "at": [0.6, 0.2, 0.3],
-                  "stiffness": [100, 200, 300, 10, 20, 30], "damping": [1, 2, 3, 0.5, 0.2, 0.1] } ] })", 0.1, 0.05,
-              Vec3(1.0, 2.0, 1.5).normalized() * 2.8);
+  check_scene("bushing near pi", bushing_scene(""), 0.1, 0.05, Vec3(1.0, 2.0, 1.5).normalized() * 2.8);
 }
 
 TEST(Jacobians, LineSdes) {

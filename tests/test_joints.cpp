@@ -9,25 +9,6 @@ using namespace offdyn;
 
 namespace {
 
-// Physical pendulum: a rigid bob (m = 1 kg, I = 0.01 kg m^2) on a revolute
-// joint L = 2 m above its centre. Period 4 sqrt(Leq/g) K(sin(theta0/2)) with
-// Leq = (I + m L^2)/(m L), exact for any amplitude.
-std::string pendulum(double theta0_deg, const std::string& solver, double t_end) {
-  char s[1024];
-  std::snprintf(s, sizeof s, R"JSON({ "parameters": { "L": 2.0, "th": "=%.17g*pi/180" },
-    "bodies": [ { "name": "bob", "type": "rigid", "mass": 1, "inertia": [0.01, 0.01, 0.01],
-                  "position": ["=L*sin(th)", 0, "=-L*cos(th)"] } ],
-    "joints": [ { "name": "pin", "type": "revolute", "body1": "ground", "body2": "bob", "at": [0, 0, 0], "axis": [0, 1, 0] } ],
-    "analysis": [ { "type": "dynamic", "t_end": %g, "solver": %s } ] })JSON",
-                theta0_deg, t_end, solver.c_str());
-  return s;
-}
-
-double pendulum_period(double theta0_deg) {
-  const double L = 2, I = 0.01, m = 1, g = 9.81, Leq = (I + m * L * L) / (m * L);
-  return 4 * std::sqrt(Leq / g) * std::comp_ellint_1(std::sin(theta0_deg * M_PI / 360));
-}
-
 struct Drift {
   double phi = 0, phidot = 0, energy = 0;
 };
@@ -38,8 +19,8 @@ class V2_Pendulum : public testing::TestWithParam<std::tuple<double, const char*
 
 TEST_P(V2_Pendulum, PeriodFromTheEllipticIntegral) {
   const auto [theta0, solver] = GetParam();
-  const double T = pendulum_period(theta0);
-  auto m = test::compile_ok(pendulum(theta0, solver, 3.2 * T));
+  const double T = test::pendulum_period(theta0);
+  auto m = test::compile_ok(test::pendulum(theta0, solver, 3.2 * T));
   ASSERT_TRUE(m);
   const auto r = test::integrate(*m, 1e-3);
   ASSERT_TRUE(r.result.ok) << r.result.message;

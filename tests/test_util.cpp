@@ -1,5 +1,8 @@
 #include "tests/test_util.hpp"
 
+#include <cmath>
+#include <cstdio>
+
 #include "cli/setup.hpp"
 #include "engine/scene.hpp"
 #include "engine/stages.hpp"
@@ -80,6 +83,22 @@ std::vector<double> channel_value(System& sys, const std::string& name, double t
   std::vector<double> row(c->size);
   sys.sample(t, y.data(), {c}, row.data());
   return row;
+}
+
+std::string pendulum(double theta0_deg, const std::string& solver, double t_end) {
+  char s[1024];
+  std::snprintf(s, sizeof s, R"JSON({ "parameters": { "L": 2.0, "th": "=%.17g*pi/180" },
+    "bodies": [ { "name": "bob", "type": "rigid", "mass": 1, "inertia": [0.01, 0.01, 0.01],
+                  "position": ["=L*sin(th)", 0, "=-L*cos(th)"] } ],
+    "joints": [ { "name": "pin", "type": "revolute", "body1": "ground", "body2": "bob", "at": [0, 0, 0], "axis": [0, 1, 0] } ],
+    "analysis": [ { "type": "dynamic", "t_end": %.17g, "solver": %s } ] })JSON",
+                theta0_deg, t_end, solver.c_str());
+  return s;
+}
+
+double pendulum_period(double theta0_deg) {
+  const double L = 2, I = 0.01, m = 1, g = 9.81, Leq = (I + m * L * L) / (m * L);
+  return 4 * std::sqrt(Leq / g) * std::comp_ellint_1(std::sin(theta0_deg * M_PI / 360));
 }
 
 }  // namespace offdyn::test

@@ -52,4 +52,12 @@ std::string run_stages(const Model& m, System& sys, std::vector<double>& y, doub
 std::vector<double> channel_value(System& sys, const std::string& name, double t,
                                   const std::vector<double>& y);
 
+// VERIFICATION.md V2, the physical pendulum: a rigid bob (m = 1 kg,
+// I = 0.01 kg m^2) on a revolute joint L = 2 m above its centre, released at
+// rest at theta0 (degrees), with the given solver object (JSON text).
+std::string pendulum(double theta0_deg, const std::string& solver, double t_end);
+// Its period 4 sqrt(Leq/g) K(sin(theta0/2)), Leq = (I + m L^2)/(m L), exact
+// for any amplitude.
+double pendulum_period(double theta0_deg);
+
 }  // namespace offdyn::test
