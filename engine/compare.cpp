@@ -56,6 +56,7 @@ std::string SolverSpec::label() const {
   for (const auto& [k, v] : settings) {
     s << ':' << k << '=';
     if (v.is_boolean()) s << (v.get<bool>() ? "true" : "false");
+    else if (v.is_string()) s << v.get<std::string>();
     else s << v.get<double>();
   }
   return s.str();
@@ -72,14 +73,17 @@ bool parse_solver_spec(const std::string& text, SolverSpec& out, Diagnostics& di
       out.settings.push_back({part.substr(0, eq), value == "true"});
       continue;
     }
-    char* end = nullptr;
-    const double v = eq == std::string::npos ? 0 : std::strtod(part.c_str() + eq + 1, &end);
-    if (eq == std::string::npos || end == part.c_str() + eq + 1 || *end != 0) {
+    if (eq == std::string::npos || eq == 0 || value.empty()) {
       diag.error("", "bad solver setting '" + part + "' in '" + text + "'", part,
-                 "key=number or key=true/false, e.g. rk4:dt=1e-3");
+                 "key=value: a number, true/false or a word, e.g. rk4:dt=1e-3, generalized_alpha:jacobian=fd");
       return false;
     }
-    out.settings.push_back({part.substr(0, eq), v});
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    // A number, else a word for a choice (jacobian=fd); the scene's check
+    // then says whether the solver takes it.
+    if (end != value.c_str() && *end == 0) out.settings.push_back({part.substr(0, eq), v});
+    else out.settings.push_back({part.substr(0, eq), value});
   }
   return !out.type.empty();
 }

@@ -232,7 +232,7 @@ int run_model(const Model& model, const RunOptions& opt) {
       const StaticResult& r = o.statics;
       stages.push_back({{"type", "static"},
                         {"solver", st.static_solver->describe()},
-                        {"t", o.t_start},
+                        {"t", o.t_end},
                         {"iterations", r.iterations},
                         {"load_steps", r.load_steps},
                         {"force_residual", r.force_residual},
@@ -243,8 +243,8 @@ int run_model(const Model& model, const RunOptions& opt) {
                         {"jacobian_fallbacks", r.jacobian_fallbacks},
                         {"wall_seconds", o.wall_seconds},
                         {"ok", r.ok}});
-      write_static(sys, o.t_start, y, opt.out_dir);  // leaves the outputs of the equilibrium in the workspace
-      if (!ranges.empty()) ranges.snapshot("static", o.t_start, sys.workspace().outputs.data());
+      write_static(sys, o.t_end, y, opt.out_dir);  // leaves the outputs of the equilibrium in the workspace
+      if (!ranges.empty()) ranges.snapshot("static", o.t_end, sys.workspace().outputs.data());
       return;
     }
     const SolverStats& stats = o.stats;

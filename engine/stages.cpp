@@ -1,6 +1,7 @@
 #include "engine/stages.hpp"
 
 #include <chrono>
+#include <exception>
 
 namespace offdyn {
 
@@ -22,15 +23,24 @@ std::string run_stages(const Model& model, System& sys, std::vector<double>& y, 
     }
     out.ran = true;
     const auto t0 = std::chrono::steady_clock::now();
-    if (st.kind == Stage::Kind::Static) {
-      out.statics = st.static_solver->solve(sys, y, t);
-      out.ok = out.statics.ok, out.message = out.statics.message;
-    } else {
-      if (st.t_end <= 0) continue;
-      const IntegrationResult r = st.solver->integrate(sys, y, t, t + st.t_end, model.output_dt, sink, out.stats);
-      out.ok = r.ok, out.message = r.message;
-      out.t_end = r.ok ? t + st.t_end : r.t_stop;
-      if (r.ok) t += st.t_end;
+    if (st.kind == Stage::Kind::Dynamic && st.t_end <= 0) continue;
+    // An element or plugin that throws (a Jacobian block outside its
+    // coupled_bodies, say) fails the stage like a solver failure: exit 3
+    // with the results so far, not a lost run.
+    try {
+      if (st.kind == Stage::Kind::Static) {
+        out.statics = st.static_solver->solve(sys, y, t);  // moves t to the stage's time
+        out.ok = out.statics.ok, out.message = out.statics.message;
+        out.t_end = t;
+      } else {
+        const IntegrationResult r = st.solver->integrate(sys, y, t, t + st.t_end, model.output_dt, sink, out.stats);
+        out.ok = r.ok, out.message = r.message;
+        out.t_end = r.ok ? t + st.t_end : r.t_stop;
+        if (r.ok) t += st.t_end;
+      }
+    } catch (const std::exception& e) {
+      out.ok = false;
+      out.message = std::string("internal error in stage ") + st.pointer + ": " + e.what();
     }
     out.wall_seconds = out.stats.wall_seconds = seconds_since(t0);
     if (done) done(st, out);

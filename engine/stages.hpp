@@ -18,7 +18,7 @@ struct StageOutcome {
   bool ok = true;
   bool ran = false;           // false: begin_stage refused it (message says why)
   std::string message;        // why it failed, when not ok
-  double t_start = 0, t_end = 0;  // dynamic: where it stopped when not ok
+  double t_start = 0, t_end = 0;  // static: the equilibrium's time; dynamic: where it stopped when not ok
   double wall_seconds = 0;
   StaticResult statics;       // static stages
   SolverStats stats;          // dynamic stages

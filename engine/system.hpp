@@ -116,10 +116,10 @@ class System {
   std::vector<const ForceElement*> added_elements_;
   std::vector<Mat6> added_world_, added_body_, added_u_, minv_;  // AddedMass blocks: world, body axes
   std::vector<char> added_used_;
-  std::vector<char> minv_used_;
+  std::vector<char> minv_used_;  // added_used_ of the last evaluation that inverted (minv_)
   std::vector<int> analytic_elements_;  // indices into model_.forces
   std::vector<BodyLoad> jac_loads_;     // their loads, in load_jacobian
-  bool skip_analytic_ = false;  // added_used_ of the last evaluation that inverted (minv_)
+  bool skip_analytic_ = false;  // apply_loads leaves out the elements with analytic Jacobians
 };
 
 }  // namespace offdyn

@@ -141,8 +141,12 @@ class GeneralizedAlpha : public Integrator {
     }
     int order = 3;
     const double err = error_norm(h, order);
-    // err ~ h^order: the step that would just pass, within a factor 0.2..2 of h.
-    const double raw = std::pow(err, -1.0 / order), ideal = h * std::clamp(raw, kMinFactor, kMaxFactor);
+    // err ~ h^order: the step that would just pass, at least 0.2 h and at
+    // most twice the working step (not twice h: a step cut short to land on
+    // an output time would otherwise cap the growth below kHigh * hw_, and
+    // steps could never settle above half the output interval).
+    const double raw = std::pow(err, -1.0 / order), cap = kMaxFactor * std::max(h, hw_);
+    const double ideal = std::min(h * std::max(raw, kMinFactor), cap);
     if (err > 1) {
       ++stats.rejected_steps;
       rejected_ = true;
@@ -152,7 +156,7 @@ class GeneralizedAlpha : public Integrator {
     }
     if (!accept(sys, y, t + h, h, stats)) return Attempt::Failed;
     speed_ = std::max(speed_, step_speed_);
-    propose(ideal, raw < kMaxFactor);
+    propose(ideal, ideal < cap);
     rejected_ = false;
     return Attempt::Accepted;
   }
@@ -332,11 +336,10 @@ class GeneralizedAlpha : public Integrator {
   // a1, v1, vd1 from the unknown dq (x_ head) for step h.
   void step_state(double h) {
     a1_.resize(nu_), v1_.resize(nu_), vd1_.resize(nu_);
-    const double inv_bh = 1 / (beta_ * h), inv_f = 1 / (1 - af_), ca = (0.5 - beta_) * h;
     for (int i = 0; i < nu_; ++i) {
-      a1_[i] = (x_[i] - v_[i] - ca * a_[i]) * inv_bh;
+      a1_[i] = (x_[i] - v_[i] - (0.5 - beta_) * h * a_[i]) / (beta_ * h);
       v1_[i] = v_[i] + (1 - gamma_) * h * a_[i] + gamma_ * h * a1_[i];
-      vd1_[i] = ((1 - am_) * a1_[i] + am_ * a_[i] - af_ * vd_[i]) * inv_f;
+      vd1_[i] = ((1 - am_) * a1_[i] + am_ * a_[i] - af_ * vd_[i]) / (1 - af_);
     }
   }
 

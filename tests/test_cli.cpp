@@ -202,6 +202,29 @@ TEST(Cli, DivergingRunExitsThreeAndKeepsPartialResults) {
   EXPECT_EQ(summary["status"], "failed");
 }
 
+TEST(Cli, StaticStageAtALaterTimeWritesThatTime) {
+  // A static stage with "time": 1 solves at t = 1 s, where the deck has
+  // surged by sin(2 pi / 4) = 1 m: static.json, summary.json and the
+  // equilibrium's row must all be at t = 1, the spring carrying the weight.
+  const std::string scene = write("static_time.json", R"({
+    "motions": { "m": { "type": "harmonic", "surge": [ { "amplitude": 1.0, "period": 4.0 } ] } },
+    "bodies": [ { "name": "deck", "type": "kinematic", "motion": "m" },
+                { "name": "p", "type": "point_mass", "mass": 1, "position": [0, 0, -2] } ],
+    "forces": [ { "name": "s", "type": "spring_damper", "from": "deck", "to": "p", "stiffness": 1000, "free_length": 1 } ],
+    "analysis": [ { "type": "static", "time": 1.0, "load_steps": 2 } ] })");
+  const std::string out = testing::TempDir() + "/cli_static_time";
+  const Result r = run_offdyn("run " + scene + " --quiet --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto summary = nlohmann::json::parse(read(out + "/summary.json"));
+  EXPECT_DOUBLE_EQ(summary["stages"][0]["t"].get<double>(), 1.0);
+  const auto st = nlohmann::json::parse(read(out + "/static.json"));
+  EXPECT_NEAR(st["deck.position.x"].get<double>(), 1.0, 1e-12) << st.dump();
+  EXPECT_NEAR(st["s.tension"].get<double>(), 9.81, 1e-6) << st.dump();
+  // Sideways the mass hangs on the spring's geometric stiffness T/l ~ 9.7 N/m
+  // only: the static tolerance (1e-6 N of residual force) allows 1e-7 m.
+  EXPECT_NEAR(st["p.position.x"].get<double>(), 1.0, 1e-6) << st.dump();
+}
+
 TEST(Cli, EngagingAnOpenJointInADynamicStageExitsThree) {
   // A ball held by a joint that the first stage releases: it falls 0.1 m
   // (g t^2 / 2 at t = 0.1428 s) before the second stage engages the joint.

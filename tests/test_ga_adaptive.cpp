@@ -203,6 +203,29 @@ TEST(GaAdaptive, SphericalPendulumKeepsItsJointAndEnergy) {
   EXPECT_LT(r.stats.jacobians, r.stats.steps / 4);
 }
 
+TEST(GaAdaptive, StepsGrowToTheOutputInterval) {
+  // A free fall has no position error for the method (a constant
+  // acceleration is integrated exactly), so the step grows from dt = 1 ms
+  // until only the output interval (1 s) limits it. Once there, each
+  // further second takes one step: 10 more seconds, 10 more steps. (Before
+  // the growth limit was taken from the working step, a step split to land
+  // on an output time capped the growth, and the step stayed at 0.5 s.)
+  auto steps = [](double t_end) {
+    char s[600];
+    std::snprintf(s, sizeof s, R"JSON({ "bodies": [ { "name": "p", "type": "point_mass", "mass": 1 } ],
+      "analysis": [ { "type": "dynamic", "t_end": %g,
+                      "solver": { "type": "generalized_alpha", "adaptive": true, "dt": 0.001 } } ],
+      "output": { "dt": 1.0 } })JSON", t_end);
+    auto m = test::compile_ok(s);
+    const auto r = test::integrate(*m, 1.0);
+    EXPECT_TRUE(r.result.ok) << r.result.message;
+    return r.stats.steps;
+  };
+  const long s10 = steps(10), s20 = steps(20);
+  EXPECT_EQ(s20 - s10, 10) << s10 << " and " << s20 << " steps";
+  EXPECT_LT(s10, 30);
+}
+
 TEST(GaAdaptive, FailsBelowMinStep) {
   // The bounce with min_step far above what the contact needs: the run
   // stops with the time and step in the message (the runner's exit 3).
@@ -226,6 +249,14 @@ TEST(GaAdaptive, CompareParsesTheSwitch) {
   EXPECT_EQ(spec.settings[0].second, json(true));
   EXPECT_EQ(spec.settings[1].second, json(1e-4));
   EXPECT_EQ(spec.label(), "generalized_alpha:adaptive=true:rtol=0.0001");
+  // A word is a choice's value (jacobian=fd); whether the solver takes it is
+  // the scene's check (a word for the switch `adaptive` is an exit-2 error there).
+  SolverSpec words;
+  ASSERT_TRUE(parse_solver_spec("generalized_alpha:jacobian=fd:adaptive=yes", words, diag));
+  EXPECT_EQ(words.settings[0].second, json("fd"));
+  EXPECT_EQ(words.label(), "generalized_alpha:jacobian=fd:adaptive=yes");
   SolverSpec bad;
-  EXPECT_FALSE(parse_solver_spec("generalized_alpha:adaptive=yes", bad, diag));
+  EXPECT_FALSE(parse_solver_spec("generalized_alpha:adaptive", bad, diag));
+  EXPECT_FALSE(parse_solver_spec("generalized_alpha:=1", bad, diag));
+  EXPECT_FALSE(parse_solver_spec("generalized_alpha:dt=", bad, diag));
 }

@@ -2,6 +2,7 @@
 // staged J-lay statics) and a line paid out through a guide (seed eqs.
 // 9.79-9.86).
 #include <cmath>
+#include <stdexcept>
 
 #include "modules/line/guide.hpp"
 #include "tests/test_util.hpp"
@@ -71,6 +72,30 @@ TEST(Staging, AReleasedJointCarriesNothingAndEngagingOpenInDynamicsFails) {
   EXPECT_GT(reaction(sys, "pipe.end_last", t, y).norm(), 1000.0);
   EXPECT_NE(e.find("engages 'pipe.end_first', which is open"), std::string::npos) << e;
   EXPECT_NE(e.find("static stage"), std::string::npos) << e;
+}
+
+TEST(Staging, AStageThatThrowsFailsWithItsMessage) {
+  // An element or plugin that throws inside a solver (a Jacobian block
+  // outside its coupled_bodies, say) fails its stage: run_stages returns
+  // the message, naming the stage, so that offdyn run exits 3 with the
+  // results so far instead of losing them. Here the solver itself throws.
+  struct Throwing : Integrator {
+    IntegrationResult integrate(System&, std::vector<double>&, double, double, double, OutputSink&,
+                                SolverStats&) override {
+      throw std::logic_error("a block outside coupled_bodies");
+    }
+    std::string describe() const override { return "throwing"; }
+  };
+  auto m = test::compile_ok(R"({ "bodies": [ { "name": "p", "type": "point_mass", "mass": 1 } ],
+    "analysis": [ { "type": "dynamic", "t_end": 1 } ] })");
+  ASSERT_TRUE(m);
+  m->stages[0].solver = std::make_shared<Throwing>();
+  System sys(*m);
+  auto y = sys.initial_state();
+  double t = 0;
+  const std::string e = test::run_stages(*m, sys, y, t);
+  EXPECT_NE(e.find("internal error in stage /analysis/0: a block outside coupled_bodies"), std::string::npos) << e;
+  EXPECT_EQ(t, 0);
 }
 
 TEST(Staging, UnknownJointNamesAreErrors) {
