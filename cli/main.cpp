@@ -203,6 +203,10 @@ int run_cli(int argc, char** argv) {
       co.reference = {};
       parse_solver_spec(reference_arg, co.reference, diag);
     }
+    if (!diag.ok()) {  // the command line's fault, not the scene's: no scene position
+      std::cerr << diag.format("--solvers", SourceMap());
+      return kInvalid;
+    }
     json doc;
     diag.set_case(cmp_c.case_name);
     if (!diag.ok() || !apply_case(scene.doc, cmp_c.case_name, doc, diag)) {
@@ -225,7 +229,7 @@ int run_cli(int argc, char** argv) {
     SolverSpec spec;
     Diagnostics diag;
     if (!parse_solver_spec(solver, spec, diag)) {
-      std::cerr << diag.format(run_c.scene, scene.map);
+      std::cerr << diag.format("--solver", SourceMap());
       return kInvalid;
     }
     o.solver = spec.type;

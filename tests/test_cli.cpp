@@ -89,7 +89,7 @@ TEST(Cli, RunTakesSolverSettingsAsCompareDoes) {
   EXPECT_NE(r.output.find("/analysis/0/solver/rtol: unknown key 'rtol'"), std::string::npos) << r.output;
   r = run_offdyn("run " + scene + " --solver rk4:dt --out " + out);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.output.find("bad solver setting 'dt'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--solver: error: bad solver setting 'dt'"), std::string::npos) << r.output;
 }
 
 TEST(Cli, RunTakesASwitchSetting) {
