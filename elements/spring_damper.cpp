@@ -97,7 +97,7 @@ class SpringDamper : public ForceElement {
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j) {
         Mat6 K = E[i] * A[j], C = E[i] * V[j];
-        if (pt[i]->body == pt[j]->body && i == j) K.bottomRightCorner<3, 3>() += skew(sign[i] * Fb) * rho[i];
+        if (i == j) K.bottomRightCorner<3, 3>() += skew(sign[i] * Fb) * rho[i];
         sink.add(pt[i]->body, pt[j]->body, K, C);
       }
   }

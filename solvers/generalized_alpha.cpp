@@ -243,6 +243,7 @@ class GeneralizedAlpha : public Integrator {
     groups_ = std::move(P.groups);
     col_rows_ = std::move(P.col_rows);
     index_ = std::move(P.index);
+    diag_ = std::move(P.diag);
     uoff_ = std::move(P.uoff);
     ncoord_ = std::move(P.ncoord);
     A_ = std::move(P.A);
@@ -250,12 +251,6 @@ class GeneralizedAlpha : public Integrator {
     unit_.assign(m_, 0.0);
     gt_.assign(nu_, 0.0);
     ytrial_.resize(sys.size());
-  }
-
-  int value_index(int r, int c) const {
-    const int* inner = A_.innerIndexPtr();
-    const int b = A_.outerIndexPtr()[c], e = A_.outerIndexPtr()[c + 1];
-    return int(std::lower_bound(inner + b, inner + e, r) - inner);
   }
 
   // One step of h from t0. When Newton fails even with fresh matrices, the
@@ -415,7 +410,7 @@ class GeneralizedAlpha : public Integrator {
         unit_[k] = 0;
         const int col = nu_ + k;
         for (std::size_t j = 0; j < col_rows_[col].size(); ++j) A_.valuePtr()[index_[col][j]] = gt_[col_rows_[col][j]];
-        A_.valuePtr()[value_index(col, col)] = sys.constraint_solver()->row_enabled(k) ? 0.0 : 1.0;
+        A_.valuePtr()[diag_[col]] = sys.constraint_solver()->row_enabled(k) ? 0.0 : 1.0;
       }
     }
     factored_rows_ = enabled_rows(sys);
@@ -516,7 +511,7 @@ class GeneralizedAlpha : public Integrator {
   int nu_ = 0, m_ = 0, factored_rows_ = 0;
   long residuals_ = 0;
   std::vector<std::vector<int>> groups_, col_rows_, index_;
-  std::vector<int> uoff_, ncoord_;
+  std::vector<int> diag_, uoff_, ncoord_;  // NewtonPattern's
   std::vector<Mat3> tangent_;  // per body: T(h x) of its rotation increment
   Eigen::SparseMatrix<double> A_;
   SparseLU lu_;

@@ -82,7 +82,6 @@ class Newton : public StaticSolver {
             << res.constraint_residual << " after " << res.iterations << " Newton iterations";
         res.ok = false;
         res.message = msg.str();
-        use_fd_ = false;
         sys.set_gravity_scale(1.0);
         if (ConstraintSolver* cs = sys.constraint_solver()) cs->scale_offsets(0);  // report the true gaps
         return res;
