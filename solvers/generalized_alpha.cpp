@@ -456,11 +456,17 @@ class GeneralizedAlpha : public Integrator {
       if (!std::isfinite(norm)) return false;
       const double theta = prev > 0 ? norm / prev : 0;
       prev = norm;
-      // A linearly converging iteration is still about theta / (1 - theta)
-      // times its last correction away from its limit. (theta >= 1 below the
-      // tolerance is round-off, not divergence.)
-      const double left = theta > 0.5 && theta < 1 ? norm * theta / (1 - theta) : norm;
-      if (left < 1 && constraints_met(sys, y, t1, h)) return true;
+      // Converged when this correction is below the tolerance, or when the
+      // iteration is estimated to be that close to its limit with a safety
+      // factor: a contracting iteration is still about theta / (1 - theta)
+      // times its last correction away (Hairer & Wanner's stopping test,
+      // IV.8, with their kappa ~0.1). With a fresh matrix theta is ~0.01,
+      // so the second correction usually ends the step; the correction test
+      // alone cost a third residual in two steps of three on the line of
+      // bench/scenes/line_heave.json. (theta >= 1 below the tolerance is
+      // round-off, not divergence.)
+      const bool close = norm < 1 || (theta > 0 && theta < 1 && norm * theta / (1 - theta) < kSafety);
+      if (close && constraints_met(sys, y, t1, h)) return true;
       const bool slow = theta >= 1 || (theta > 0 && std::log(norm) > kIterationsAhead * -std::log(theta));
       if (slow) {
         if (refreshes == kMaxRefreshes || !refresh(sys, y, t1, h, stats)) return false;
@@ -504,7 +510,7 @@ class GeneralizedAlpha : public Integrator {
   double size_ = 1;  // largest body distance from the origin at the start
   const double eps_ = 1e-7;
   static constexpr int kMaxIterations = 25, kMaxRefreshes = 3, kMaxHalvings = 5;
-  static constexpr double kIterationsAhead = 4;
+  static constexpr double kIterationsAhead = 4, kSafety = 0.1;
   double h_factored_ = -1, fail_t_ = 0;
   bool diverged_ = false;
   std::string failure_;
