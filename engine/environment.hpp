@@ -56,6 +56,10 @@ class Environment {
     s.wet = x.z() < water_level + eta;
     return s;
   }
+  // True where the water's velocity and acceleration under the surface are
+  // the same everywhere at a time (no waves, a uniform current): elements
+  // then need no spatial gradient of them for their Jacobians.
+  virtual bool uniform_water() const { return true; }
   virtual Vec3 wind(const Vec3& x, double t) const { return Vec3::Zero(); }
   // The regular components of the sea state and the fade-in factor with its
   // two time derivatives (for vessel motions computed from RAOs).

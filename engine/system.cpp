@@ -20,8 +20,9 @@ System::System(const Model& model) : model_(model) {
   for (const auto& f : model.forces)
     if (f->has_added_mass()) added_elements_.push_back(f.get());
   for (std::size_t e = 0; e < model.forces.size(); ++e)
-    if (model.forces[e]->has_jacobian()) analytic_elements_.push_back(int(e));
+    (model.forces[e]->has_jacobian() ? analytic_elements_ : local_elements_).push_back(int(e));
   jac_loads_.resize(model.bodies.size());
+  local_ = std::make_unique<LocalDifferences>(model);
   if (!added_elements_.empty()) {
     added_world_.assign(model.bodies.size(), Mat6::Zero());
     added_u_ = minv_ = added_body_ = added_world_;
@@ -167,7 +168,13 @@ class ToVelocityCoordinates : public JacobianSink {
 };
 }  // namespace
 
-void System::load_jacobian(double t, const double* y, JacobianSink& out) {
+void System::load_jacobian(double t, const double* y, JacobianSink& out) { load_blocks(t, y, nullptr, false, out); }
+
+void System::load_all_jacobians(double t, const double* y, const double* lambda, JacobianSink& out) {
+  load_blocks(t, y, lambda, true, out);
+}
+
+void System::load_blocks(double t, const double* y, const double* lambda, bool all, JacobianSink& out) {
   kinematics(t, y);
   EvalContext ctx(t, ws_.kin.data());
   ctx.gravity_scale = gravity_scale_;
@@ -179,6 +186,20 @@ void System::load_jacobian(double t, const double* y, JacobianSink& out) {
     f.apply(ctx, loads, ws_.outputs.data() + model_.force_output_offset[e]);  // their moments, below
     f.jacobian(ctx, conv);
   }
+  if (all) {
+    local_->set_kinematics(ws_.kin.data());
+    for (int e : local_elements_) local_->element(e, t, gravity_scale_, conv, jac_loads_.data());
+    if (constraints_) {
+      constraints_->evaluate(ctx);
+      jac_lambda_.resize(constraints_->rows());
+      for (int k = 0; k < constraints_->rows(); ++k) jac_lambda_[k] = constraints_->row_enabled(k) ? lambda[k] : 0.0;
+      for (int c = 0; c < constraints_->constraint_count(); ++c)
+        if (constraints_->enabled(c))
+          local_->constraint(c, t, jac_lambda_.data() + constraints_->row_offset(c), conv, jac_loads_.data());
+    }
+    if (has_added_mass()) compute_added_mass(t, false);
+  }
+  // The turn of each rigid body's moment into its axes, d(R^T M) = [R^T M]x dtheta.
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     if (model_.bodies[i].kind != BodyKind::Rigid || jac_loads_[i].moment.isZero(0)) continue;
     Mat6 K = Mat6::Zero();

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "engine/constraint_solver.hpp"
+#include "engine/local_jacobian.hpp"
 #include "engine/model.hpp"
 
 namespace offdyn {
@@ -90,6 +91,18 @@ class System {
   bool has_analytic_jacobians() const { return !analytic_elements_.empty(); }
   void skip_analytic(bool on) { skip_analytic_ = on; }
   void load_jacobian(double t, const double* y, JacobianSink& out);
+  // Every element's and joint's blocks, so that an implicit solver needs no
+  // differences of its own residuals but for its inertia terms (which it
+  // adds itself): the analytic blocks of load_jacobian, the other elements'
+  // by element-local differences (LocalDifferences), and the joints'
+  // reactions -G^T lambda likewise (lambda: the multipliers of the
+  // constraint rows; those of switched-off rows are ignored). Leaves the
+  // kinematics, the constraint rows and the added mass at (t, y).
+  void load_all_jacobians(double t, const double* y, const double* lambda, JacobianSink& out);
+  // Ma of body b in velocity coordinates at the last evaluation; nullptr where it has none.
+  const Mat6* added_mass_block(int b) const {
+    return !added_used_.empty() && added_used_[b] ? &added_u_[b] : nullptr;
+  }
 
   const Model& model() const { return model_; }
   const Workspace& workspace() const { return ws_; }
@@ -100,6 +113,7 @@ class System {
   void apply_loads(double t);
   void gather_velocities(const double* y);
   void compute_added_mass(double t, bool invert = true);
+  void load_blocks(double t, const double* y, const double* lambda, bool all, JacobianSink& out);
   void normalise_quaternions(double* y) const;
   const Model& model_;
   std::unique_ptr<ConstraintSolver> constraints_;
@@ -118,7 +132,10 @@ class System {
   std::vector<char> added_used_;
   std::vector<char> minv_used_;  // added_used_ of the last evaluation that inverted (minv_)
   std::vector<int> analytic_elements_;  // indices into model_.forces
-  std::vector<BodyLoad> jac_loads_;     // their loads, in load_jacobian
+  std::vector<int> local_elements_;     // the others
+  std::vector<BodyLoad> jac_loads_;     // the loads of the elements in load_blocks
+  std::unique_ptr<LocalDifferences> local_;
+  std::vector<double> jac_lambda_;      // load_all_jacobians' multipliers, switched-off rows zero
   bool skip_analytic_ = false;  // apply_loads leaves out the elements with analytic Jacobians
 };
 

@@ -51,29 +51,36 @@ class Morison : public ForceElement, public MorisonSpec {
     }
   }
 
+  // The load on the wet part (length len, centroid x) of a segment of the
+  // body with kinematics k; Fd its drag, Fb its buoyancy.
+  Vec3 segment_force(const BodyKin& k, double t, double g, double len, const Vec3& x, double eta, const Vec3& tax,
+                     Vec3& Fd, Vec3& Fb) const {
+    const FluidSample f = env->water_at(x, t, eta);  // the clip's surface, not re-evaluated
+    const double rho = env->water_density, V = area * len;
+    const Vec3 u = f.velocity - (k.v + k.w.cross(x - k.r));
+    const double ut = u.dot(tax);
+    const Vec3 un = u - ut * tax;
+    Fd = 0.5 * rho * cdn * D * len * un.norm() * un + 0.5 * rho * cdt * M_PI * D * len * std::abs(ut) * ut * tax;
+    const double at = f.acceleration.dot(tax);
+    const Vec3 Fi = rho * V * ((1 + can) * (f.acceleration - at * tax) + cat * at * tax);
+    Fb = buoyancy ? Vec3(-rho * V * g * gravity) : Vec3::Zero();
+    // The added mass resists the point's whole acceleration; its a + alpha x d
+    // part is in the mass matrix, the centripetal part w x (w x d) is a force.
+    const Vec3 wwd = k.w.cross(k.w.cross(x - k.r));
+    const double wt = wwd.dot(tax);
+    const Vec3 Fc = -rho * V * (can * (wwd - wt * tax) + cat * wt * tax);
+    return Fd + Fi + Fb + Fc;
+  }
+
   void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
     const BodyKin& k = ctx.body(body);
     const Vec3 A = k.r + k.R * from, B = k.r + k.R * to;
     const Vec3 tax = (B - A).normalized();
-    const double rho = env->water_density;
     Vec3 total = Vec3::Zero(), drag = Vec3::Zero();
     double buoy = 0, wet_len = 0;
     each_wet_segment(A, B, ctx.t, [&](double len, const Vec3& x, double eta) {
-      const FluidSample f = env->water_at(x, ctx.t, eta);  // the clip's surface, not re-evaluated
-      const double V = area * len;
-      const Vec3 u = f.velocity - ctx.velocity_at(body, x);
-      const double ut = u.dot(tax);
-      const Vec3 un = u - ut * tax;
-      const Vec3 Fd = 0.5 * rho * cdn * D * len * un.norm() * un + 0.5 * rho * cdt * M_PI * D * len * std::abs(ut) * ut * tax;
-      const double at = f.acceleration.dot(tax);
-      const Vec3 Fi = rho * V * ((1 + can) * (f.acceleration - at * tax) + cat * at * tax);
-      const Vec3 Fb = buoyancy ? Vec3(-rho * V * ctx.gravity_scale * gravity) : Vec3::Zero();
-      // The added mass resists the point's whole acceleration; its a + alpha x d
-      // part is in the mass matrix, the centripetal part w x (w x d) is a force.
-      const Vec3 wwd = k.w.cross(k.w.cross(x - k.r));
-      const double wt = wwd.dot(tax);
-      const Vec3 Fc = -rho * V * (can * (wwd - wt * tax) + cat * wt * tax);
-      const Vec3 F = Fd + Fi + Fb + Fc;
+      Vec3 Fd, Fb;
+      const Vec3 F = segment_force(k, ctx.t, ctx.gravity_scale, len, x, eta, tax, Fd, Fb);
       loads.force_at(body, F, x, k.r);
       total += F, drag += Fd, buoy += Fb.norm(), wet_len += len;
     });
@@ -81,6 +88,12 @@ class Morison : public ForceElement, public MorisonSpec {
     out[6] = buoy;
     out[7] = wet_len;
   }
+
+  bool has_jacobian() const override { return true; }
+  void jacobian(const EvalContext& ctx, JacobianSink& sink) const override;
+  void wet_segment(const EvalContext& ctx, const BodyKin& k, double len, const Vec3& x, double eta, const Vec3& t,
+                   Mat6& K, Mat6& C) const;
+  void cut_segment(const EvalContext& ctx, const BodyKin& k, int s, Mat6& K, Mat6& C) const;
 
   bool has_added_mass() const override { return can > 0 || cat > 0; }
   // Sum over the wet segments of the blocks of AddedMass::add_at with
@@ -141,6 +154,118 @@ class Morison : public ForceElement, public MorisonSpec {
   }
   std::vector<int> bodies() const override { return {body}; }
 };
+
+// The blocks of the loads of apply(): a segment wholly under the surface
+// analytically (wet_segment), one the surface cuts by central differences of
+// its own load (its wet length and centroid move with the body: rare, and
+// the derivative of the clipping is not worth writing out), a dry one none.
+void Morison::jacobian(const EvalContext& ctx, JacobianSink& sink) const {
+  const BodyKin& k = ctx.body(body);
+  const Vec3 A = k.r + k.R * from, B = k.r + k.R * to;
+  const Vec3 tax = (B - A).normalized();
+  Mat6 K = Mat6::Zero(), C = Mat6::Zero();
+  for (int s = 0; s < segments; ++s) {
+    const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
+    const Vec3 m = 0.5 * (a + b);
+    const double eta = env->elevation(m.x(), m.y(), ctx.t), zs = env->water_level + eta;
+    const bool a_wet = a.z() < zs, b_wet = b.z() < zs;  // as wet_part
+    if (a_wet && b_wet) wet_segment(ctx, k, (b - a).norm(), m, eta, tax, K, C);
+    else if (a_wet || b_wet) cut_segment(ctx, k, s, K, C);
+  }
+  sink.add(body, body, K, C);
+}
+
+namespace {
+// The gradients of the water's velocity and acceleration at x (central
+// differences of the wave kinematics, with the surface above each point).
+void fluid_gradients(const Environment& env, const Vec3& x, double t, Mat3& Gu, Mat3& Ga) {
+  constexpr double h = 1e-4;  // m: (k h)^2 ~ 1e-8 for waves as short as 6 m
+  for (int i = 0; i < 3; ++i) {
+    const FluidSample p = env.water(x + h * Vec3::Unit(i), t), m = env.water(x - h * Vec3::Unit(i), t);
+    Gu.col(i) = (p.velocity - m.velocity) / (2 * h);
+    Ga.col(i) = (p.acceleration - m.acceleration) / (2 * h);
+  }
+}
+}  // namespace
+
+// One wet segment (centroid x, dx = x - r from the origin, axis t fixed in
+// the body): with q one of (dr, dphi, v, w) and the first-order changes
+//   dx = dr + dphi x dx,  d(dx) = dphi x dx,  dt = dphi x t,
+//   du = Gu dx - dv - dw x dx - w x d(dx)   (u = fluid - point velocity),
+//   daf = Ga dx,  d(w x (w x dx)) = dw x (w x dx) + w x (dw x dx) + w x (w x d(dx)),
+// each term of segment_force is differentiated by the chain rule, and the
+// moment about the origin by d(dx x F) = d(dx) x F + dx x dF.
+void Morison::wet_segment(const EvalContext& ctx, const BodyKin& k, double len, const Vec3& x, double eta,
+                          const Vec3& t, Mat6& K, Mat6& C) const {
+  const FluidSample f = env->water_at(x, ctx.t, eta);
+  Mat3 Gu = Mat3::Zero(), Ga = Mat3::Zero();
+  if (!env->uniform_water()) fluid_gradients(*env, x, ctx.t, Gu, Ga);
+  const double rho = env->water_density, V = area * len;
+  const double cN = 0.5 * rho * cdn * D * len, cT = 0.5 * rho * cdt * M_PI * D * len;
+  const Vec3 dx = x - k.r, u = f.velocity - (k.v + k.w.cross(dx)), af = f.acceleration;
+  const double ut = u.dot(t), at = af.dot(t);
+  const Vec3 un = u - ut * t, wwd = k.w.cross(k.w.cross(dx));
+  const double wt = wwd.dot(t), nun = un.norm();
+  Vec3 Fd, Fb;
+  const Vec3 F = segment_force(k, ctx.t, ctx.gravity_scale, len, x, eta, t, Fd, Fb);
+  const Mat3 I = Mat3::Identity(), Z = Mat3::Zero(), Sdx = skew(dx), St = skew(t), Sw = skew(k.w);
+  const Mat3 Dn = nun > 0 ? Mat3(cN * (nun * I + un * un.transpose() / nun)) : Z;  // d(|un| un)/d un
+  for (int q = 0; q < 4; ++q) {
+    const Mat3 X = q == 0 ? I : q == 1 ? Mat3(-Sdx) : Z;  // dx
+    const Mat3 Dd = q == 1 ? Mat3(-Sdx) : Z;              // d(dx)
+    const Mat3 T = q == 1 ? Mat3(-St) : Z;                // dt
+    Mat3 U = Gu * X - Sw * Dd;
+    if (q == 2) U -= I;
+    if (q == 3) U += Sdx;
+    const Mat3 Af = Ga * X;
+    const Eigen::RowVector3d dut = t.transpose() * U + u.transpose() * T;
+    Mat3 dF = Dn * (U - t * dut - ut * T) + cT * (2 * std::abs(ut) * t * dut + std::abs(ut) * ut * T);
+    const Eigen::RowVector3d dat = t.transpose() * Af + af.transpose() * T;
+    dF += rho * V * ((1 + can) * Af + (cat - 1 - can) * (t * dat + at * T));
+    const Mat3 W = q == 3 ? Mat3(-skew(k.w.cross(dx)) - Sw * Sdx) : q == 1 ? Mat3(Sw * Sw * Dd) : Z;
+    const Eigen::RowVector3d dwt = t.transpose() * W + wwd.transpose() * T;
+    dF -= rho * V * (can * W + (cat - can) * (t * dwt + wt * T));
+    Mat6& out = q < 2 ? K : C;
+    const int col = (q % 2) * 3;
+    out.block<3, 3>(0, col) += dF;
+    out.block<3, 3>(3, col) += Sdx * dF - skew(F) * Dd;
+  }
+}
+
+// A segment the surface cuts: central differences of its load (force, and
+// moment about the moved origin) over the body's 12 kinematic coordinates.
+void Morison::cut_segment(const EvalContext& ctx, const BodyKin& k, int s, Mat6& K, Mat6& C) const {
+  auto load = [&](const BodyKin& kk, Vec3& F, Vec3& M) {
+    const Vec3 A = kk.r + kk.R * from, B = kk.r + kk.R * to;
+    const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
+    double len, eta;
+    Vec3 x, Fd, Fb;
+    F.setZero(), M.setZero();
+    if (!wet_part(a, b, ctx.t, len, x, eta)) return;
+    F = segment_force(kk, ctx.t, ctx.gravity_scale, len, x, eta, (B - A).normalized(), Fd, Fb);
+    M = (x - kk.r).cross(F);
+  };
+  for (int q = 0; q < 4; ++q)
+    for (int c = 0; c < 3; ++c) {
+      const double h = 1e-6 * (q == 0 ? std::max(1.0, k.r.norm()) : q == 2 ? std::max(1.0, k.v.norm())
+                                 : q == 3 ? std::max(1.0, k.w.norm()) : 1.0);
+      Vec3 Fp, Mp, Fm, Mm;
+      for (int sign : {1, -1}) {
+        BodyKin kk = k;
+        switch (q) {
+          case 0: kk.r[c] += sign * h; break;
+          case 1: kk.R = Eigen::AngleAxisd(sign * h, Vec3::Unit(c)).toRotationMatrix() * k.R; break;
+          case 2: kk.v[c] += sign * h; break;
+          default: kk.w[c] += sign * h; break;
+        }
+        load(kk, sign > 0 ? Fp : Fm, sign > 0 ? Mp : Mm);
+      }
+      Mat6& out = q < 2 ? K : C;
+      const int col = (q % 2) * 3 + c;
+      out.block<3, 1>(0, col) += (Fp - Fm) / (2 * h);
+      out.block<3, 1>(3, col) += (Mp - Mm) / (2 * h);
+    }
+}
 
 void build(const ParamReader& r, ModelBuilder& b) {
   auto e = new_element<Morison>(r);

@@ -60,6 +60,8 @@ class Seabed : public ForceElement, public SeabedSpec {
     out[3] = normal;
     out[4] = max_pen;
   }
+  bool has_jacobian() const override { return true; }
+  void jacobian(const EvalContext& ctx, JacobianSink& sink) const override;
   int switch_count() const override { return int(points.size()); }
   void switches(const EvalContext& ctx, double* g) const override {
     const BodyKin& kb = ctx.body(body);
@@ -77,6 +79,68 @@ class Seabed : public ForceElement, public SeabedSpec {
     return {{n * k * length, n * c * length, body, 0}};
   }
 };
+
+// The derivatives of apply()'s loads on the branch it is on, by the chain
+// rule per contact point: with d = R p its arm and q one of (dr, dphi, v, w),
+//   dx = dr + dphi x d,  d(d) = dphi x d,  dv_p = dv + dw x d + w x d(d),
+//   d(pen) = -dx_z,  dN = l ((s' - c' v_pz) d(pen) - c dv_pz)   (s, c: spring, damper),
+// the axial direction turning with the body (projected on the seabed and
+// normalised), and the friction law differentiated in (N, v_a, v_l, e_a, e_l).
+void Seabed::jacobian(const EvalContext& ctx, JacobianSink& sink) const {
+  const BodyKin& kb = ctx.body(body);
+  const Vec3 ea0 = kb.R * axis;
+  Vec3 eh = ea0;
+  eh.z() = 0;
+  const double nh = eh.norm();
+  const bool turns = nh > 1e-12;  // else the axial direction is fixed (x)
+  const Vec3 ea = turns ? Vec3(eh / nh) : Vec3::UnitX(), el = Vec3::UnitZ().cross(ea);
+  Mat3 P = Mat3::Identity();
+  P(2, 2) = 0;
+  const Mat3 Ea = turns ? Mat3((Mat3::Identity() - ea * ea.transpose()) / nh * P * -skew(ea0)) : Mat3::Zero();  // dea/dphi
+  const Mat3 El = skew(Vec3::UnitZ()) * Ea;
+  const Mat3 I = Mat3::Identity(), Z = Mat3::Zero(), Sw = skew(kb.w);
+  Mat6 K = Mat6::Zero(), C = Mat6::Zero();
+  for (const Vec3& p : points) {
+    const Vec3 d = kb.R * p, x = kb.r + d;
+    const double pen = z_bed - (x.z() - offset);
+    if (pen <= 0) continue;
+    const Vec3 v = ctx.velocity_at(body, x);
+    const bool start = pen < kSmooth;
+    const double spring = start ? k * pen * pen / (2 * kSmooth) : k * (pen - 0.5 * kSmooth);
+    const double damper = start ? c * pen / kSmooth : c;
+    const double N = (spring - damper * v.z()) * length;
+    if (N <= 0) continue;
+    const double ds = start ? k * pen / kSmooth : k, dc = start ? c / kSmooth : 0;
+    const double va = v.dot(ea), vl = v.dot(el);
+    const double w = std::sqrt(mu_a * mu_a * va * va + mu_l * mu_l * vl * vl), vt = std::sqrt(va * va + vl * vl);
+    const double root = std::sqrt(vt * vt + v_slip * v_slip), sl = vt / root;
+    const Vec3 G = mu_a * mu_a * va * ea + mu_l * mu_l * vl * el;
+    const Vec3 F = N * Vec3::UnitZ() - (w > 0 ? Vec3(N * G * sl / w) : Vec3::Zero());
+    const Mat3 Sd = skew(d);
+    for (int q = 0; q < 4; ++q) {
+      const Mat3 X = q == 0 ? I : q == 1 ? Mat3(-Sd) : Z;  // dx
+      const Mat3 Dd = q == 1 ? Mat3(-Sd) : Z;              // d(d)
+      Mat3 V = Sw * Dd;                                     // dv_p
+      if (q == 2) V += I;
+      if (q == 3) V -= Sd;
+      const Mat3 A = q == 1 ? Ea : Z, L = q == 1 ? El : Z;  // dea, del
+      const Eigen::RowVector3d dN = length * (-(ds - dc * v.z()) * X.row(2) - damper * V.row(2));
+      Mat3 dF = Vec3::UnitZ() * dN;
+      if (w > 0) {
+        const Eigen::RowVector3d dva = ea.transpose() * V + v.transpose() * A, dvl = el.transpose() * V + v.transpose() * L;
+        const Mat3 dG = mu_a * mu_a * (ea * dva + va * A) + mu_l * mu_l * (el * dvl + vl * L);
+        const Eigen::RowVector3d dw = (mu_a * mu_a * va * dva + mu_l * mu_l * vl * dvl) / w;
+        const Eigen::RowVector3d dsl = v_slip * v_slip / (root * root * root) * (va * dva + vl * dvl) / vt;
+        dF -= G * sl / w * dN + N / w * (sl * dG + G * dsl - G * sl / w * dw);
+      }
+      Mat6& out = q < 2 ? K : C;
+      const int col = (q % 2) * 3;
+      out.block<3, 3>(0, col) += dF;
+      out.block<3, 3>(3, col) += Sd * dF - skew(F) * Dd;
+    }
+  }
+  sink.add(body, body, K, C);
+}
 
 void build(const ParamReader& r, ModelBuilder& b) {
   auto e = new_element<Seabed>(r);

@@ -41,8 +41,8 @@ struct StepControl {
 
 class GeneralizedAlpha : public Integrator {
  public:
-  GeneralizedAlpha(double dt, double rho, double tol, bool analytic, const StepControl& ctl)
-      : dt_(dt), rho_(rho), tol_(tol), ctl_(ctl), analytic_(analytic) {
+  GeneralizedAlpha(double dt, double rho, double tol, Differenced what, const StepControl& ctl)
+      : dt_(dt), rho_(rho), tol_(tol), ctl_(ctl), what_(what) {
     am_ = (2 * rho - 1) / (rho + 1);
     af_ = rho / (rho + 1);
     gamma_ = 0.5 + af_ - am_;
@@ -93,7 +93,8 @@ class GeneralizedAlpha : public Integrator {
 
   std::string describe() const override {
     std::ostringstream s;
-    s << "generalized_alpha dt=" << dt_ << " rho_inf=" << rho_ << " jacobian=" << (analytic_ ? "analytic" : "fd");
+    s << "generalized_alpha dt=" << dt_ << " rho_inf=" << rho_ << " jacobian="
+      << (what_ == Differenced::Nothing ? "elements" : what_ == Differenced::NonAnalytic ? "analytic" : "fd");
     if (ctl_.adaptive) s << " adaptive rtol=" << ctl_.rtol << " atol=" << ctl_.atol;
     return s.str();
   }
@@ -237,8 +238,23 @@ class GeneralizedAlpha : public Integrator {
   // With analytic element Jacobians, the differences leave those elements
   // out and jacobian() adds their blocks.
   void setup(System& sys) {
-    NewtonPattern P(sys, analytic_);
+    NewtonPattern P(sys, what_);
     nu_ = P.nu, m_ = P.m;
+    row_entries_.clear();
+    if (what_ == Differenced::Nothing && m_) {  // where the constraint rows' dq entries are
+      const Model& model = sys.model();
+      const ConstraintSolver* cs = sys.constraint_solver();
+      for (int c = 0; c < int(model.constraints.size()); ++c)
+        for (int r = 0; r < model.constraints[c]->rows(); ++r)
+          for (int side = 0; side < 2; ++side) {
+            RowEntry e;
+            e.row = cs->row_offset(c) + r, e.side = side;
+            e.body = side ? model.constraints[c]->body2 : model.constraints[c]->body1;
+            if (P.uoff[e.body] < 0) continue;
+            for (int i = 0; i < P.ncoord[e.body]; ++i) e.index[i] = P.value_index(nu_ + e.row, P.uoff[e.body] + i);
+            row_entries_.push_back(e);
+          }
+    }
     use_analytic_ = P.analytic;
     groups_ = std::move(P.groups);
     col_rows_ = std::move(P.col_rows);
@@ -378,6 +394,7 @@ class GeneralizedAlpha : public Integrator {
   // rigid body j's rotation increment h x_j (the tangent map from x to the
   // body-axes rotation that K is taken against), so the matrix is exact.
   bool jacobian(System& sys, const std::vector<double>& y, double t1, double h, SolverStats& stats) {
+    if (what_ == Differenced::Nothing) return element_jacobian(sys, y, t1, h);
     std::fill(A_.valuePtr(), A_.valuePtr() + A_.nonZeros(), 0.0);  // differences fill only their rows
     sys.skip_analytic(use_analytic_);
     residual(sys, y, t1, h, r_);
@@ -401,17 +418,77 @@ class GeneralizedAlpha : public Integrator {
       PatternSink sink(uoff_, ncoord_, A_, -h, -gamma_ / beta_, &tangent_);
       sys.load_jacobian(t1, ytrial_.data(), sink);
     }
-    if (m_) {  // analytic: d(G^T lambda)/d lambda_k = G^T e_k, at the current iterate
+    if (m_) {  // the constraint rows at the current iterate
       residual(sys, y, t1, h, r_);
       ++stats.jacobian_evaluations;
-      for (int k = 0; k < m_; ++k) {
-        unit_[k] = 1;
-        sys.constraint_solver()->transpose_times(unit_.data(), gt_.data());
-        unit_[k] = 0;
-        const int col = nu_ + k;
-        for (std::size_t j = 0; j < col_rows_[col].size(); ++j) A_.valuePtr()[index_[col][j]] = gt_[col_rows_[col][j]];
-        A_.valuePtr()[diag_[col]] = sys.constraint_solver()->row_enabled(k) ? 0.0 : 1.0;
+      multiplier_columns(sys);
+    }
+    factored_rows_ = enabled_rows(sys);
+    return lu_.factor(A_);
+  }
+
+  // d(G^T lambda)/d lambda_k = G^T e_k at the last constraint evaluation; a
+  // switched-off row reads lambda_k = 0.
+  void multiplier_columns(System& sys) {
+    for (int k = 0; k < m_; ++k) {
+      unit_[k] = 1;
+      sys.constraint_solver()->transpose_times(unit_.data(), gt_.data());
+      unit_[k] = 0;
+      const int col = nu_ + k;
+      for (std::size_t j = 0; j < col_rows_[col].size(); ++j) A_.valuePtr()[index_[col][j]] = gt_[col_rows_[col][j]];
+      A_.valuePtr()[diag_[col]] = sys.constraint_solver()->row_enabled(k) ? 0.0 : 1.0;
+    }
+  }
+
+  // `jacobian: "elements"`: the whole matrix from blocks, no residuals.
+  // With ca = (1 - am) / ((1 - af) beta h) = d vd/dx and cv = gamma / beta =
+  // dv/dx, a body's force rows get
+  //   ca (M + Ma) + cv (w x I - (I w) x)   (inertia, gyroscopic; Ma in
+  //                                         velocity coordinates, its turn
+  //                                         with the body, ~Ma a h, left out)
+  //   - h K T - cv C                       (every element and joint,
+  //                                         System::load_all_jacobians)
+  // and a constraint row Phi / (beta h^2) gets G T / (beta h) on the dq of its
+  // bodies (dq = h T x, G in velocity coordinates), T the tangent map of the
+  // rotation increment as in jacobian().
+  bool element_jacobian(System& sys, const std::vector<double>& y, double t1, double h) {
+    double* values = A_.valuePtr();
+    std::fill(values, values + A_.nonZeros(), 0.0);
+    step_state(h);
+    set_state(sys, ytrial_, y, h);
+    for (std::size_t b = 0; b < uoff_.size(); ++b)
+      if (ncoord_[b] == 6) tangent_[b] = so3_right_jacobian(h * Vec3(x_[uoff_[b] + 3], x_[uoff_[b] + 4], x_[uoff_[b] + 5]));
+    const double cv = gamma_ / beta_, ca = (1 - am_) / ((1 - af_) * beta_ * h);
+    PatternSink loads(uoff_, ncoord_, A_, -h, -cv, &tangent_);
+    sys.load_all_jacobians(t1, ytrial_.data(), x_.data() + nu_, loads);
+    PatternSink inertia(uoff_, ncoord_, A_, 0.0, 1.0);
+    const Model& model = sys.model();
+    for (std::size_t b = 0; b < model.bodies.size(); ++b) {
+      const BodyDef& body = model.bodies[b];
+      if (uoff_[b] < 0) continue;
+      Mat6 B = Mat6::Zero();
+      if (const Mat6* Ma = sys.added_mass_block(int(b))) B = ca * *Ma;
+      B.topLeftCorner<3, 3>().diagonal().array() += ca * body.mass;
+      if (body.kind == BodyKind::Rigid) {
+        const Vec3 w(v1_[uoff_[b] + 3], v1_[uoff_[b] + 4], v1_[uoff_[b] + 5]);
+        B.bottomRightCorner<3, 3>() += ca * body.inertia + cv * (skew(w) * body.inertia - skew(body.inertia * w));
       }
+      inertia.add(int(b), int(b), Mat6::Zero(), B);
+    }
+    if (m_) {
+      const ConstraintSolver* cs = sys.constraint_solver();
+      const std::vector<BodyKin>& kin = sys.workspace().kin;
+      for (const RowEntry& e : row_entries_) {
+        if (!cs->row_enabled(e.row)) continue;
+        const ConstraintRow& row = cs->row_data()[e.row];
+        const double* J = e.side ? row.J2 : row.J1;
+        for (int i = 0; i < 3; ++i) values[e.index[i]] = J[i] / (beta_ * h);
+        if (ncoord_[e.body] < 6) continue;
+        // omega in body axes: d/d(omega_body) = J_omega R; then the tangent map.
+        const Vec3 g = tangent_[e.body].transpose() * (kin[e.body].R.transpose() * Vec3(J[3], J[4], J[5]));
+        for (int i = 0; i < 3; ++i) values[e.index[3 + i]] = g[i] / (beta_ * h);
+      }
+      multiplier_columns(sys);
     }
     factored_rows_ = enabled_rows(sys);
     return lu_.factor(A_);
@@ -498,7 +575,13 @@ class GeneralizedAlpha : public Integrator {
 
   double dt_, rho_, tol_, am_, af_, gamma_, beta_;
   StepControl ctl_;
-  bool analytic_ = true, use_analytic_ = false;  // asked for; and some element has one
+  Differenced what_ = Differenced::Nothing;  // the `jacobian` setting
+  bool use_analytic_ = false;                 // NonAnalytic and some element has an analytic Jacobian
+  struct RowEntry {  // Differenced::Nothing: a constraint row's entries on one of its dynamic bodies
+    int row = 0, side = 0, body = 0;  // side 0: body1 (J1), 1: body2 (J2)
+    int index[6] = {};                // value indices of (row, the body's dq columns)
+  };
+  std::vector<RowEntry> row_entries_;
   double max_step_ = INFINITY, reuse_ = 1e-9;
   double hw_ = 0;                      // adaptive: the working step (the controller's, after hysteresis)
   double speed_ = 0, step_speed_ = 0;  // adaptive: the scale V of error_norm, and the last step's
@@ -538,9 +621,11 @@ void register_generalized_alpha(Registry& reg) {
                   .ge(0).le(1).def(0.8),
               param("newton_tolerance", PType::Number, "largest change of the accelerations in the last Newton "
                     "iteration, relative to 1 + max |a|").gt(0).def(1e-6),
-              param("jacobian", PType::Choice, "iteration matrix: analytic derivatives of the elements that provide "
-                    "them and coloured finite differences of the rest, or finite differences of everything")
-                  .one_of({"analytic", "fd"}).def("analytic"),
+              param("jacobian", PType::Choice, "iteration matrix: \"elements\": every element and joint gives its "
+                    "blocks (analytic where it has them, else differences of that element alone) and the inertia "
+                    "terms are exact, no residual differences; \"analytic\": analytic blocks where elements have "
+                    "them, coloured differences of the residual for the rest; \"fd\": coloured differences of "
+                    "everything").one_of({"elements", "analytic", "fd"}).def("elements"),
               param("adaptive", PType::Bool, "choose the step from a local error estimate of the positions "
                     "(false: fixed dt)").def(false),
               param("rtol", PType::Number, "adaptive: relative tolerance (to the distance the fastest motion "
@@ -557,7 +642,10 @@ void register_generalized_alpha(Registry& reg) {
     c.rtol = r.number("rtol"), c.atol = r.number("atol");
     c.min_step = r.number("min_step"), c.max_step = r.number("max_step");
     return std::make_shared<GeneralizedAlpha>(r.number("dt"), r.number("rho_inf"), r.number("newton_tolerance"),
-                                              r.str("jacobian") == "analytic", c);
+                                              r.str("jacobian") == "elements"   ? Differenced::Nothing
+                                              : r.str("jacobian") == "analytic" ? Differenced::NonAnalytic
+                                                                                : Differenced::Everything,
+                                              c);
   };
   reg.add(std::move(t));
 }

@@ -12,12 +12,12 @@ namespace {
 int coordinates(const BodyDef& b) { return b.kind == BodyKind::Rigid ? 6 : 3; }
 }  // namespace
 
-NewtonPattern::NewtonPattern(System& sys, bool analytic_jacobians) {
+NewtonPattern::NewtonPattern(System& sys, Differenced differenced) : what(differenced) {
   const Model& model = sys.model();
   nu = sys.velocity_size();
   m = sys.constraint_solver() ? sys.constraint_solver()->rows() : 0;
   n = nu + m;
-  analytic = analytic_jacobians && sys.has_analytic_jacobians();
+  analytic = what == Differenced::NonAnalytic && sys.has_analytic_jacobians();
   const int nb = int(model.bodies.size());
   uoff.assign(nb, -1), ncoord.assign(nb, 0);
   for (int b = 0; b < nb; ++b)
@@ -65,10 +65,11 @@ NewtonPattern::NewtonPattern(System& sys, bool analytic_jacobians) {
     colour[c] = k;
     for (int r : rows_of[c]) taken[k][r] = 1;
   }
+  if (what == Differenced::Nothing) taken.clear();
   col_rows.assign(n, {});
   std::vector<Eigen::Triplet<double>> trip;
   for (int c = 0; c < nb; ++c) {
-    if (!model.bodies[c].dynamic()) continue;
+    if (!model.bodies[c].dynamic() || what == Differenced::Nothing) continue;
     for (int i = 0; i < coordinates(model.bodies[c]); ++i) col_rows[sys.velocity_offset(c) + i] = rows_of[c];
   }
   for (std::size_t k = 0; k < taken.size(); ++k)

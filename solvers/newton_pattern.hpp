@@ -14,7 +14,9 @@
 // pattern A still holds every coupling, the analytic ones included
 // (PatternSink adds them). A line whose SDEs are analytic leaves only its
 // single-body elements (Morison, seabed) to the differences: one colour per
-// coordinate.
+// coordinate. With Differenced::Nothing there are no groups and the dq
+// columns fill no rows by differences (col_rows empty): the solver loads
+// every block itself.
 #pragma once
 #include <Eigen/Sparse>
 #include <vector>
@@ -23,10 +25,18 @@
 
 namespace offdyn {
 
+// What a solver takes by differences of its own residual (its `jacobian` setting).
+enum class Differenced {
+  Everything,   // "fd": coloured differences of the whole residual
+  NonAnalytic,  // "analytic": all but the elements with analytic Jacobians (System::load_jacobian)
+  Nothing,      // "elements": every element and joint gives its blocks (System::load_all_jacobians)
+};
+
 struct NewtonPattern {
-  NewtonPattern(System& sys, bool analytic = false);
+  NewtonPattern(System& sys, Differenced what = Differenced::Everything);
   int nu = 0, m = 0, n = 0;
-  bool analytic = false;                   // analytic element Jacobians in use
+  bool analytic = false;                   // analytic element Jacobians in use (NonAnalytic and some element has one)
+  Differenced what = Differenced::Everything;
   std::vector<std::vector<int>> groups;    // dq columns perturbed together
   std::vector<std::vector<int>> col_rows;  // rows the differences of each column fill (sorted)
   std::vector<std::vector<int>> index;     // value index in A of (column, col_rows[column][k])

@@ -45,7 +45,7 @@ class Newton : public StaticSolver {
     StaticResult res;
     const Model& m = sys.model();
     zero_velocities(m, y);
-    pattern_ = std::make_unique<NewtonPattern>(sys, analytic);  // symbolic analysis once per stage
+    pattern_ = std::make_unique<NewtonPattern>(sys, analytic ? Differenced::NonAnalytic : Differenced::Everything);  // symbolic analysis once per stage
     lu_ = std::make_unique<SparseLU>();
     fd_pattern_.reset(), fd_lu_.reset();
     const double t0 = t;
@@ -64,7 +64,7 @@ class Newton : public StaticSolver {
         // do. Where Newton fails with the analytic matrix, the load step
         // starts over with differences of everything, as without them.
         ++res.jacobian_fallbacks;
-        if (!fd_pattern_) fd_pattern_ = std::make_unique<NewtonPattern>(sys, false), fd_lu_ = std::make_unique<SparseLU>();
+        if (!fd_pattern_) fd_pattern_ = std::make_unique<NewtonPattern>(sys, Differenced::Everything), fd_lu_ = std::make_unique<SparseLU>();
         use_fd_ = true;
         y = y_start;
         ok = newton(sys, y, ts, res);

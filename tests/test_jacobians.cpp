@@ -213,6 +213,71 @@ TEST(Jacobians, LineSdes) {
 }
 
 namespace {
+// A rigid body carrying a Morison cylinder off its origin (drag across and
+// along the axis, added mass both ways), turned and, in the random states,
+// moving at up to 1 m/s and 1 rad/s; `env` and `z` set the water and the
+// body's height (the cylinder spans z - 1.2 ... z + 1.2 when upright).
+std::string morison_scene(const std::string& env, double z, int segments) {
+  char buf[2048];
+  std::snprintf(buf, sizeof buf, R"JSON({ "environment": { %s },
+    "bodies": [ { "name": "b", "type": "rigid", "mass": 500, "inertia": [80, 90, 30], "position": [3, -2, %g],
+                  "orientation": { "euler_zyx_deg": [30, 25, -10] } } ],
+    "forces": [ { "name": "m", "type": "morison", "body": "b", "from": [0.2, -0.1, -1.0], "to": [0.1, 0.3, 1.4],
+                  "diameter": 0.6, "cd_normal": 1.1, "cd_tangential": 0.3, "ca_normal": 0.9,
+                  "ca_tangential": 0.2, "segments": %d } ] })JSON", env.c_str(), z, segments);
+  return buf;
+}
+}  // namespace
+
+TEST(Jacobians, MorisonSubmergedInCurrent) {
+  // Wholly under water in a uniform current (relative velocities of every
+  // direction, normal and tangential drag both active), analytic blocks.
+  check_scene("morison submerged", morison_scene(R"("current": { "speed": 0.7, "direction_deg": 30 })", -20, 4), 0.3, 0.5);
+}
+
+TEST(Jacobians, MorisonInWaves) {
+  // Under an Airy wave, 3 m above its trough: the water's velocity and
+  // acceleration vary along the cylinder (their gradients, by differences,
+  // enter the blocks), plus a sheared current.
+  check_scene("morison in waves", morison_scene(R"("water": { "depth": 60 }, "waves": { "type": "airy", "height": 2,
+    "period": 6, "direction_deg": 20 }, "current": { "profile": [[0, 1.0], [-30, 0.2]] })", -4, 3), 0.3, 0.5);
+}
+
+TEST(Jacobians, MorisonThroughTheSurface) {
+  // Piercing the surface: the segments the surface cuts (wet length and
+  // centroid moving with the body) go by the element's own differences.
+  check_scene("morison at the surface", morison_scene(R"("water": { "depth": 60 }, "waves": { "type": "airy",
+    "height": 1, "period": 7 })", 0.1, 5), 0.2, 0.2);
+}
+
+namespace {
+// A turned rigid body on the seabed (z = -50) with three contact points off
+// its origin, `pen` deep (the points at pen, pen + 0.1 mm and pen + 0.2 mm),
+// friction ellipse along and across its axis.
+std::string seabed_scene(double pen) {
+  char buf[2048];
+  std::snprintf(buf, sizeof buf, R"JSON({ "environment": { "water": { "depth": 50 },
+      "seabed": { "stiffness": 2e5, "damping": 3000, "friction": { "axial": 0.3, "lateral": 0.6 } } },
+    "bodies": [ { "name": "b", "type": "rigid", "mass": 100, "inertia": [5, 8, 9], "position": [1, 2, %.9g] } ],
+    "forces": [ { "name": "bed", "type": "seabed", "body": "b", "length": 2, "axis": [0.8, 0.6, 0.2],
+                  "points": [[-1, 0.2, -0.5], [0.5, -0.3, -0.5001], [1.2, 0.4, -0.5002]] } ] })JSON", -49.5 - pen);
+  return buf;
+}
+}  // namespace
+
+TEST(Jacobians, SeabedContactAndFriction) {
+  // 5 cm deep (the linear spring), moving at up to 1 m/s: normal stiffness
+  // and damping, friction sliding in every direction, the axis turning.
+  check_scene("seabed", seabed_scene(0.05), 0.01, 0.01);
+}
+
+TEST(Jacobians, SeabedFirstContact) {
+  // Within the first 0.1 mm (the C1 start of the spring, the damping fading
+  // in), moved by no more than 1e-6 m so that no point leaves that range.
+  check_scene("seabed at first contact", seabed_scene(2e-5), 1e-6, 1e-7);
+}
+
+namespace {
 
 // A line of 20 elements from the seabed (resting part with contact and
 // friction) up to a heaving top, Morison drag and added mass on every
@@ -341,4 +406,83 @@ TEST(Jacobians, GeneralizedAlphaSpinningBushingChain) {
   EXPECT_EQ(f.stats.jacobian_evaluations, 19 * f.stats.jacobians);  // three colours
   // An exact matrix needs no more refreshes than the differenced one.
   EXPECT_LE(a.stats.jacobians, f.stats.jacobians);
+}
+
+namespace {
+// Every load of the model in velocity coordinates with the joints' reactions
+// for fixed multipliers: f(q, u) - G(q)^T lambda, as the implicit solvers'
+// force rows have it.
+Eigen::VectorXd loads_with_reactions(System& sys, const std::vector<double>& y, const Eigen::VectorXd& lambda) {
+  const int nu = sys.velocity_size();
+  Eigen::VectorXd f(nu), gt(nu);
+  sys.static_forces(0, y.data(), f.data());
+  ConstraintSolver* cs = sys.constraint_solver();
+  cs->evaluate(EvalContext(0, sys.workspace().kin.data()));
+  cs->transpose_times(lambda.data(), gt.data());
+  return f - gt;
+}
+}  // namespace
+
+TEST(Jacobians, AllBlocksWithJointsAndDifferencedElements) {
+  // System::load_all_jacobians (generalized_alpha's `jacobian: "elements"`):
+  // a hinged rigid body pressing on the ground plane at two points (contact
+  // with friction: no analytic derivatives, differenced alone on its body),
+  // a second body on a ball joint to it, a point mass hung from it by a rope
+  // over a point of the second body (three bodies in one element) and a
+  // spring-damper (analytic), at random states with random multipliers,
+  // against central differences of all loads and reactions f - G^T lambda.
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, -9.81],
+    "bodies": [ { "name": "a", "type": "rigid", "mass": 5, "inertia": [1, 2, 2], "position": [1, 0, 0.3],
+                  "orientation": { "euler_zyx_deg": [20, 10, -5] } },
+                { "name": "b", "type": "rigid", "mass": 2, "inertia": [0.3, 0.4, 0.5], "position": [2, 0.5, 1],
+                  "orientation": { "euler_zyx_deg": [-30, 15, 40] } },
+                { "name": "p", "type": "point_mass", "mass": 1, "position": [2.5, 0.2, -1] } ],
+    "joints": [ { "name": "hinge", "type": "revolute", "body1": "ground", "body2": "a", "at": [0, 0, 0.3], "axis": [0, 1, 0] },
+                { "name": "ball", "type": "spherical", "body1": "a", "body2": "b", "at": [2, 0, 0.6] } ],
+    "forces": [ { "name": "c", "type": "contact", "body": "a", "points": [[0.5, 0.2, -0.35], [-0.4, -0.1, -0.33]],
+                  "surface": { "body": "ground" }, "stiffness": 1e4, "damping": 50, "friction": 0.4,
+                  "friction_velocity": 0.1 },
+                { "name": "r", "type": "rope", "path": [[0, 0, 3], { "body": "b", "point": [0.2, 0, 0.3] }, { "body": "p" }],
+                  "EA": 5e3, "damping": 20, "length": 4 },
+                { "name": "s", "type": "spring_damper", "from": { "body": "a", "point": [0.3, 0, 0] },
+                  "to": { "body": "b", "point": [0, 0.2, 0] }, "stiffness": 300, "damping": 4 } ] })");
+  ASSERT_TRUE(m);
+  System sys(*m);
+  const int nu = sys.velocity_size(), nc = sys.constraint_solver()->rows();
+  for (unsigned seed : {1u, 2u, 3u}) {
+    std::vector<double> y = random_state(sys, seed, 0.02, 0.05);
+    std::mt19937 gen(seed + 10);
+    std::uniform_real_distribution<double> U(-100, 100);
+    Eigen::VectorXd lambda(nc);
+    for (int k = 0; k < nc; ++k) lambda[k] = U(gen);
+    DenseSink an(sys);
+    sys.load_all_jacobians(0, y.data(), lambda.data(), an);
+    Eigen::MatrixXd Kfd(nu, nu), Cfd(nu, nu);
+    std::vector<double> e(nu, 0.0), yp, u(nu);
+    for (int c = 0; c < nu; ++c) {
+      e[c] = kStep;
+      yp = y, sys.displace(yp.data(), e.data(), 1.0);
+      const Eigen::VectorXd fp = loads_with_reactions(sys, yp, lambda);
+      yp = y, sys.displace(yp.data(), e.data(), -1.0);
+      Kfd.col(c) = (fp - loads_with_reactions(sys, yp, lambda)) / (2 * kStep);
+      e[c] = 0;
+      sys.get_velocities(y.data(), u.data());
+      yp = y, u[c] += kStep, sys.set_velocities(yp.data(), u.data());
+      const Eigen::VectorXd gp = loads_with_reactions(sys, yp, lambda);
+      yp = y, u[c] -= 2 * kStep, sys.set_velocities(yp.data(), u.data());
+      Cfd.col(c) = (gp - loads_with_reactions(sys, yp, lambda)) / (2 * kStep);
+    }
+    const double ek = (an.K - Kfd).cwiseAbs().maxCoeff() / an.K.cwiseAbs().maxCoeff();
+    const double ec = (an.C - Cfd).cwiseAbs().maxCoeff() / an.C.cwiseAbs().maxCoeff();
+    std::printf("all blocks seed %u: |K| %.3g error %.2e, |C| %.3g error %.2e\n", seed, an.K.cwiseAbs().maxCoeff(), ek,
+                an.C.cwiseAbs().maxCoeff(), ec);
+    // The contact, the rope and the joints go by LocalDifferences' forward
+    // differences (steps 1e-8 of the size for translations, 1e-7 for the
+    // rest): truncation ~1e-7 of the entries at these unit-size states,
+    // round-off ~1e-8; 1e-5 leaves a margin of 100 and is far below what a
+    // missing term makes (the joints' geometric stiffness lambda x arm is
+    // ~1e-1 of the entries here).
+    EXPECT_LT(ek, 1e-5) << "seed " << seed;
+    EXPECT_LT(ec, 1e-5) << "seed " << seed;
+  }
 }

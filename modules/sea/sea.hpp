@@ -34,6 +34,7 @@ class Sea : public Environment {
 
   double elevation(double x, double y, double t) const override;
   FluidSample water_at(const Vec3& x, double t, double eta) const override;
+  bool uniform_water() const override { return waves.empty() && !current.power_law && current.points.size() <= 1; }
   Vec3 wind(const Vec3& x, double t) const override;
   const std::vector<WaveComponent>& wave_components() const override { return waves.components(); }
   void wave_ramp(double t, double r[3]) const override { waves.ramp(t, r); }
