@@ -29,6 +29,8 @@ System::System(const Model& model) : model_(model) {
     added_used_.assign(model.bodies.size(), 0);
     minv_used_ = added_used_;
   }
+  jointed_.assign(model.bodies.size(), 0);
+  for (const auto& c : model.constraints) jointed_[c->body1] = jointed_[c->body2] = 1;
   if (!model.constraints.empty()) {
     constraints_ = std::make_unique<ConstraintSolver>(model);
     if (has_added_mass()) constraints_->set_mass_inverse(minv_.data(), minv_used_.data());
@@ -229,7 +231,7 @@ Mat6 block_inverse(const Mat6& M) {
 
 // M + Ma in velocity coordinates (v world, omega body): T^T Ma T with
 // T = diag(I, R), since the world angular acceleration is R omega_body'.
-void System::compute_added_mass(double t, bool invert) {
+void System::compute_added_mass(double t, bool invert, bool jointed_only) {
   std::fill(added_used_.begin(), added_used_.end(), 0);
   const EvalContext ctx(t, ws_.kin.data());
   AddedMass am(added_world_.data(), added_body_.data(), added_used_.data());
@@ -273,7 +275,10 @@ void System::compute_added_mass(double t, bool invert) {
         }
       }
     }
-    if (!invert) continue;  // the 6x6 inverses were most of an implicit residual's cost
+    // The 6x6 inverses were most of an implicit residual's cost, and after
+    // each generalized_alpha step a sixth of it for a line of which two
+    // bodies have joints.
+    if (!invert || (jointed_only && !jointed_[b])) continue;
     Mat6 M = Au;
     M.topLeftCorner<3, 3>().diagonal().array() += body.mass;
     if (rigid) M.bottomRightCorner<3, 3>() += body.inertia;
@@ -285,7 +290,8 @@ void System::compute_added_mass(double t, bool invert) {
     }
   }
   // Which bodies minv_ holds, for the constraint solver (copied in place: it keeps the pointer).
-  if (invert) std::copy(added_used_.begin(), added_used_.end(), minv_used_.begin());
+  if (invert)
+    for (std::size_t b = 0; b < minv_used_.size(); ++b) minv_used_[b] = added_used_[b] && (!jointed_only || jointed_[b]);
 }
 
 void System::add_added_mass_times(const double* acc, double* r) const {

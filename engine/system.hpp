@@ -52,10 +52,11 @@ class System {
   // only Ma, for add_added_mass_times); the joints' mass-weighted projection
   // then keeps the inverse of the last evaluation that made one.
   void static_forces(double t, const double* y, double* f, bool mass_inverse = true);
-  // (M + Ma)^-1 at (t, y) for the projection, after residuals that skipped it.
+  // (M + Ma)^-1 at (t, y) for the projection, after residuals that skipped
+  // it: of the bodies with joints only (the projection reads no other).
   void refresh_mass_inverse(double t, const double* y) {
     kinematics(t, y);
-    compute_added_mass(t, true);
+    compute_added_mass(t, true, true);
   }
   void set_gravity_scale(double s) { gravity_scale_ = s; }
   // Moves the positions in y by scale * dq, dq in velocity coordinates (dr world;
@@ -112,7 +113,8 @@ class System {
   void kinematics(double t, const double* y);
   void apply_loads(double t);
   void gather_velocities(const double* y);
-  void compute_added_mass(double t, bool invert = true);
+  // invert: also (M + Ma)^-1 per body (of the bodies with joints only, with jointed_only).
+  void compute_added_mass(double t, bool invert = true, bool jointed_only = false);
   void load_blocks(double t, const double* y, const double* lambda, bool all, JacobianSink& out);
   void normalise_quaternions(double* y) const;
   const Model& model_;
@@ -131,6 +133,7 @@ class System {
   std::vector<Mat6> added_world_, added_body_, added_u_, minv_;  // AddedMass blocks: world, body axes
   std::vector<char> added_used_;
   std::vector<char> minv_used_;  // added_used_ of the last evaluation that inverted (minv_)
+  std::vector<char> jointed_;    // per body: in a constraint row
   std::vector<int> analytic_elements_;  // indices into model_.forces
   std::vector<int> local_elements_;     // the others
   std::vector<BodyLoad> jac_loads_;     // the loads of the elements in load_blocks
