@@ -1,6 +1,7 @@
 #include "engine/local_jacobian.hpp"
 
 #include <algorithm>
+#include <set>
 
 namespace offdyn {
 
@@ -132,6 +133,49 @@ void LocalDifferences::differences(const Plan& p, int which, double t, double g,
     for (int a = 0; a < n; ++a)
       if (p.couple[a * n + jb]) sink.add(p.bodies[a], j, K_[a], C_[a]);
   }
+}
+
+BlockSum::BlockSum(const Model& model) : slots_(model.bodies.size()) {
+  std::set<std::pair<int, int>> pairs;
+  auto link = [&](const std::vector<int>& group) {
+    for (int a : group)
+      for (int b : group)
+        if (model.bodies[a].dynamic() && model.bodies[b].dynamic()) pairs.insert({a, b});
+  };
+  for (const auto& f : model.forces)
+    for (const auto& g : f->coupled_bodies()) link(g);
+  for (const auto& c : model.constraints) link({c->body1, c->body2});
+  for (const auto& p : pairs) {
+    slots_[p.first].push_back({p.second, int(pair_.size())});
+    pair_.push_back(p);
+  }
+  K_.resize(pair_.size()), C_.resize(pair_.size());
+  used_.assign(pair_.size(), 0);
+  order_.reserve(pair_.size());
+}
+
+void BlockSum::begin(JacobianSink& out) {
+  for (int s : order_) used_[s] = 0;
+  order_.clear();
+  out_ = &out;
+}
+
+void BlockSum::add(int i, int j, const Mat6& K, const Mat6& C) {
+  for (const auto& [b, s] : slots_[i]) {
+    if (b != j) continue;
+    if (used_[s]) {
+      K_[s] += K, C_[s] += C;
+    } else {
+      K_[s] = K, C_[s] = C, used_[s] = 1;
+      order_.push_back(s);
+    }
+    return;
+  }
+  out_->add(i, j, K, C);
+}
+
+void BlockSum::flush() {
+  for (int s : order_) out_->add(pair_[s].first, pair_[s].second, K_[s], C_[s]);
 }
 
 }  // namespace offdyn

@@ -58,4 +58,27 @@ class LocalDifferences {
   Mat3 turn_[3];  // exp of kRotation about x, y, z
 };
 
+// Sums the blocks of one evaluation per pair of bodies (i, j) before passing
+// them on (flush): a line's body gets its Morison, seabed and up to four SDE
+// blocks on the diagonal, and turning each sum into the solvers'
+// coordinates and adding it into the matrix once per pair instead of once
+// per element made a line's iteration matrix about half as costly. The pairs
+// are those within every element's coupled_bodies() groups and every joint;
+// a block of another pair is passed on at once.
+class BlockSum : public JacobianSink {
+ public:
+  explicit BlockSum(const Model& model);
+  void begin(JacobianSink& out);  // empties the sums; out takes the blocks of unknown pairs and flush()'s
+  void add(int i, int j, const Mat6& K, const Mat6& C) override;
+  void flush();  // each pair's sum once, in the order first added
+
+ private:
+  std::vector<std::vector<std::pair<int, int>>> slots_;  // per body i: (j, slot)
+  std::vector<std::pair<int, int>> pair_;                // per slot: (i, j)
+  std::vector<Mat6> K_, C_;
+  std::vector<char> used_;
+  std::vector<int> order_;  // slots used since begin()
+  JacobianSink* out_ = nullptr;
+};
+
 }  // namespace offdyn

@@ -23,11 +23,12 @@ System::System(const Model& model) : model_(model) {
     (model.forces[e]->has_jacobian() ? analytic_elements_ : local_elements_).push_back(int(e));
   jac_loads_.resize(model.bodies.size());
   local_ = std::make_unique<LocalDifferences>(model);
+  block_sum_ = std::make_unique<BlockSum>(model);
   if (!added_elements_.empty()) {
     added_world_.assign(model.bodies.size(), Mat6::Zero());
     added_u_ = minv_ = added_body_ = added_world_;
     added_used_.assign(model.bodies.size(), 0);
-    minv_used_ = added_used_;
+    minv_used_ = unformed_ = added_used_;
   }
   jointed_.assign(model.bodies.size(), 0);
   for (const auto& c : model.constraints) jointed_[c->body1] = jointed_[c->body2] = 1;
@@ -183,24 +184,27 @@ void System::load_blocks(double t, const double* y, const double* lambda, bool a
   for (BodyLoad& l : jac_loads_) l = BodyLoad{};
   Loads loads(jac_loads_.data());
   ToVelocityCoordinates conv(model_, ws_.kin.data(), out);
+  BlockSum& sum = *block_sum_;  // world blocks, converted once per pair of bodies (flush)
+  sum.begin(conv);
   for (int e : analytic_elements_) {
     const ForceElement& f = *model_.forces[e];
     f.apply(ctx, loads, ws_.outputs.data() + model_.force_output_offset[e]);  // their moments, below
-    f.jacobian(ctx, conv);
+    f.jacobian(ctx, sum);
   }
   if (all) {
     local_->set_kinematics(ws_.kin.data());
-    for (int e : local_elements_) local_->element(e, t, gravity_scale_, conv, jac_loads_.data());
+    for (int e : local_elements_) local_->element(e, t, gravity_scale_, sum, jac_loads_.data());
     if (constraints_) {
       constraints_->evaluate(ctx);
       jac_lambda_.resize(constraints_->rows());
       for (int k = 0; k < constraints_->rows(); ++k) jac_lambda_[k] = constraints_->row_enabled(k) ? lambda[k] : 0.0;
       for (int c = 0; c < constraints_->constraint_count(); ++c)
         if (constraints_->enabled(c))
-          local_->constraint(c, t, jac_lambda_.data() + constraints_->row_offset(c), conv, jac_loads_.data());
+          local_->constraint(c, t, jac_lambda_.data() + constraints_->row_offset(c), sum, jac_loads_.data());
     }
-    if (has_added_mass()) compute_added_mass(t, false);
+    if (has_added_mass()) compute_added_mass(t, false, false, true);
   }
+  sum.flush();
   // The turn of each rigid body's moment into its axes, d(R^T M) = [R^T M]x dtheta.
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     if (model_.bodies[i].kind != BodyKind::Rigid || jac_loads_[i].moment.isZero(0)) continue;
@@ -231,8 +235,9 @@ Mat6 block_inverse(const Mat6& M) {
 
 // M + Ma in velocity coordinates (v world, omega body): T^T Ma T with
 // T = diag(I, R), since the world angular acceleration is R omega_body'.
-void System::compute_added_mass(double t, bool invert, bool jointed_only) {
+void System::compute_added_mass(double t, bool invert, bool jointed_only, bool blocks) {
   std::fill(added_used_.begin(), added_used_.end(), 0);
+  std::fill(unformed_.begin(), unformed_.end(), 0);
   const EvalContext ctx(t, ws_.kin.data());
   AddedMass am(added_world_.data(), added_body_.data(), added_used_.data());
   for (const ForceElement* e : added_elements_) e->added_mass(ctx, am);
@@ -247,6 +252,14 @@ void System::compute_added_mass(double t, bool invert, bool jointed_only) {
     // Au = T^T A T in velocity coordinates; a point mass uses its top-left block only.
     Mat6& Au = added_u_[b];
     const bool world = added_used_[b] & AddedMass::kWorld, in_body = added_used_[b] & AddedMass::kBody;
+    // A block in body axes alone needs no Au for a residual's product
+    // (add_added_mass_times takes it in body axes): two rotations of vectors
+    // instead of four 3x3 products, a twentieth of a line's run.
+    const bool inverse = invert && (!jointed_only || jointed_[b]);
+    if (in_body && !world && !blocks && !inverse) {
+      unformed_[b] = 1;
+      continue;
+    }
     if (world) {  // world axes: T = diag(I, R)
       const Mat6& A = added_world_[b];
       Au.topLeftCorner<3, 3>() = A.topLeftCorner<3, 3>();
@@ -278,7 +291,7 @@ void System::compute_added_mass(double t, bool invert, bool jointed_only) {
     // The 6x6 inverses were most of an implicit residual's cost, and after
     // each generalized_alpha step a sixth of it for a line of which two
     // bodies have joints.
-    if (!invert || (jointed_only && !jointed_[b])) continue;
+    if (!inverse) continue;
     Mat6 M = Au;
     M.topLeftCorner<3, 3>().diagonal().array() += body.mass;
     if (rigid) M.bottomRightCorner<3, 3>() += body.inertia;
@@ -298,6 +311,21 @@ void System::add_added_mass_times(const double* acc, double* r) const {
   for (std::size_t b = 0; b < model_.bodies.size(); ++b) {
     if (!added_used_.size() || !added_used_[b]) continue;
     const int o = uoff_[b], n = model_.bodies[b].kind == BodyKind::Rigid ? 6 : 3;
+    if (unformed_[b]) {  // Au = T^T A T with T = diag(R^T, I): R (A (R^T a, alpha))
+      const Mat3& R = ws_.kin[b].R;
+      const Mat6& A = added_body_[b];
+      const Vec3 a = R.transpose() * Vec3(acc[o], acc[o + 1], acc[o + 2]);
+      if (n == 3) {
+        const Vec3 f = R * (A.topLeftCorner<3, 3>() * a);
+        for (int i = 0; i < 3; ++i) r[o + i] += f[i];
+        continue;
+      }
+      const Vec3 al(acc[o + 3], acc[o + 4], acc[o + 5]);
+      const Vec3 f = R * (A.topLeftCorner<3, 3>() * a + A.topRightCorner<3, 3>() * al);
+      const Vec3 m = A.bottomLeftCorner<3, 3>() * a + A.bottomRightCorner<3, 3>() * al;
+      for (int i = 0; i < 3; ++i) r[o + i] += f[i], r[o + 3 + i] += m[i];
+      continue;
+    }
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) r[o + i] += added_u_[b](i, j) * acc[o + j];
   }

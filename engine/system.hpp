@@ -102,7 +102,7 @@ class System {
   void load_all_jacobians(double t, const double* y, const double* lambda, JacobianSink& out);
   // Ma of body b in velocity coordinates at the last evaluation; nullptr where it has none.
   const Mat6* added_mass_block(int b) const {
-    return !added_used_.empty() && added_used_[b] ? &added_u_[b] : nullptr;
+    return !added_used_.empty() && added_used_[b] && !unformed_[b] ? &added_u_[b] : nullptr;
   }
 
   const Model& model() const { return model_; }
@@ -113,8 +113,10 @@ class System {
   void kinematics(double t, const double* y);
   void apply_loads(double t);
   void gather_velocities(const double* y);
-  // invert: also (M + Ma)^-1 per body (of the bodies with joints only, with jointed_only).
-  void compute_added_mass(double t, bool invert = true, bool jointed_only = false);
+  // invert: also (M + Ma)^-1 per body (of the bodies with joints only, with
+  // jointed_only); blocks: Au of every body (else a body with a block in body
+  // axes alone, and no inverse asked for it, keeps only that: unformed_).
+  void compute_added_mass(double t, bool invert = true, bool jointed_only = false, bool blocks = false);
   void load_blocks(double t, const double* y, const double* lambda, bool all, JacobianSink& out);
   void normalise_quaternions(double* y) const;
   const Model& model_;
@@ -134,10 +136,12 @@ class System {
   std::vector<char> added_used_;
   std::vector<char> minv_used_;  // added_used_ of the last evaluation that inverted (minv_)
   std::vector<char> jointed_;    // per body: in a constraint row
+  std::vector<char> unformed_;   // per body: Au not formed at the last evaluation (compute_added_mass)
   std::vector<int> analytic_elements_;  // indices into model_.forces
   std::vector<int> local_elements_;     // the others
   std::vector<BodyLoad> jac_loads_;     // the loads of the elements in load_blocks
   std::unique_ptr<LocalDifferences> local_;
+  std::unique_ptr<BlockSum> block_sum_;
   std::vector<double> jac_lambda_;      // load_all_jacobians' multipliers, switched-off rows zero
   bool skip_analytic_ = false;  // apply_loads leaves out the elements with analytic Jacobians
 };

@@ -345,12 +345,16 @@ class GeneralizedAlpha : public Integrator {
   }
 
   // a1, v1, vd1 from the unknown dq (x_ head) for step h.
+  // (Coefficients first: this runs for every residual, and divisions in the
+  // loop were a twentieth of a line's whole run.)
   void step_state(double h) {
     a1_.resize(nu_), v1_.resize(nu_), vd1_.resize(nu_);
+    const double ca = 1 / (beta_ * h), cb = (0.5 - beta_) * h, c1 = (1 - gamma_) * h, c2 = gamma_ * h;
+    const double d = 1 / (1 - af_), d1 = (1 - am_) * d, d2 = am_ * d, d3 = af_ * d;
     for (int i = 0; i < nu_; ++i) {
-      a1_[i] = (x_[i] - v_[i] - (0.5 - beta_) * h * a_[i]) / (beta_ * h);
-      v1_[i] = v_[i] + (1 - gamma_) * h * a_[i] + gamma_ * h * a1_[i];
-      vd1_[i] = ((1 - am_) * a1_[i] + am_ * a_[i] - af_ * vd_[i]) / (1 - af_);
+      a1_[i] = (x_[i] - v_[i] - cb * a_[i]) * ca;
+      v1_[i] = v_[i] + c1 * a_[i] + c2 * a1_[i];
+      vd1_[i] = d1 * a1_[i] + d2 * a_[i] - d3 * vd_[i];
     }
   }
 
