@@ -39,6 +39,17 @@ class Morison : public ForceElement, public MorisonSpec {
     return len > 0;
   }
 
+  // Every segment under the surface above its middle (as wet_part sees it).
+  bool wholly_wet(const Vec3& A, const Vec3& B, double t) const {
+    for (int s = 0; s < segments; ++s) {
+      const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
+      const Vec3 m = 0.5 * (a + b);
+      const double zs = env->water_level + env->elevation(m.x(), m.y(), t);
+      if (a.z() >= zs || b.z() >= zs) return false;
+    }
+    return true;
+  }
+
   // Calls wet(len, x, eta) for the wet part of each segment of the axis
   // from A to B (world), the same way for the loads and the added mass.
   template <class Wet>
@@ -103,6 +114,7 @@ class Morison : public ForceElement, public MorisonSpec {
   void added_mass(const EvalContext& ctx, AddedMass& m) const override {
     const BodyKin& k = ctx.body(body);
     const Vec3 A = k.r + k.R * from, B = k.r + k.R * to;
+    if (wholly_wet(A, B, ctx.t)) return m.add_body(body, submerged_);  // the common case, first
     const Vec3 tax = (B - A).normalized();
     double L0 = 0, L1 = 0, L2 = 0;  // sums of l, l s, l s^2 (s along the axis from A)
     each_wet_segment(A, B, ctx.t, [&](double len, const Vec3& x, double) {
