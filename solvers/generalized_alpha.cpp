@@ -296,7 +296,8 @@ class GeneralizedAlpha : public Integrator {
     for (int k = 0; k < m; ++k) x_[nu + k] = lam_[k];
     // The matrix scales with 1/h^2: rebuild it for a new h (not for the
     // round-off of span / steps, which differs between output intervals).
-    if (std::abs(h - h_factored_) > reuse_ * h && !refresh(sys, y, t1, h, stats)) {
+    fresh_ = std::abs(h - h_factored_) > reuse_ * h;
+    if (fresh_ && !refresh(sys, y, t1, h, stats)) {
       failure_ = "the iteration matrix is singular";
       return false;
     }
@@ -508,10 +509,13 @@ class GeneralizedAlpha : public Integrator {
 
   // Modified Newton: the matrix is kept over steps while the corrections
   // contract fast. Their ratio theta estimates the contraction rate; when it
-  // says that more than kIterationsAhead further iterations would be needed
-  // (a node touching or leaving the seabed, motion since the matrix was
-  // made), the matrix is rebuilt at the current iterate, up to kMaxRefreshes
-  // times per step. A matrix from the first step alone converged at
+  // says that more than kStaleAhead further iterations would be needed with
+  // a matrix from earlier steps that contracts slower than kStaleTheta (a
+  // node touching or leaving the seabed, motion since the matrix was made),
+  // or more than kFreshAhead otherwise (a tight tolerance needs several
+  // iterations even with an exact matrix, and a new one would not save
+  // them), the matrix is rebuilt at the current iterate, up to
+  // kMaxRefreshes times per step. A matrix from the first step alone converged at
   // theta ~ 0.86 on the line of bench/scenes/line_heave.json, and not at all
   // once touchdown nodes landed.
   bool newton(System& sys, const std::vector<double>& y, double t1, double h, SolverStats& stats) {
@@ -548,7 +552,8 @@ class GeneralizedAlpha : public Integrator {
       // round-off, not divergence.)
       const bool close = norm < 1 || (theta > 0 && theta < 1 && norm * theta / (1 - theta) < kSafety);
       if (close && constraints_met(sys, y, t1, h)) return true;
-      const bool slow = theta >= 1 || (theta > 0 && std::log(norm) > kIterationsAhead * -std::log(theta));
+      const double ahead = refreshes || fresh_ || theta < kStaleTheta ? kFreshAhead : kStaleAhead;
+      const bool slow = theta >= 1 || (theta > 0 && std::log(norm) > ahead * -std::log(theta));
       if (slow) {
         if (refreshes == kMaxRefreshes || !refresh(sys, y, t1, h, stats)) return false;
         ++refreshes;
@@ -597,8 +602,14 @@ class GeneralizedAlpha : public Integrator {
   double size_ = 1;  // largest body distance from the origin at the start
   const double eps_ = 1e-7;
   static constexpr int kMaxIterations = 25, kMaxRefreshes = 3, kMaxHalvings = 5;
-  static constexpr double kIterationsAhead = 4, kSafety = 0.1;
+  // A matrix built from element blocks costs about four residuals: one from
+  // earlier steps is rebuilt when more than two further iterations are
+  // foreseen (four before: on bench/scenes/line_heave.json 17 % more
+  // instructions at dt = 5 ms, the same at 10 ms and adaptive); one made in
+  // this step when more than four are.
+  static constexpr double kStaleAhead = 2, kFreshAhead = 4, kStaleTheta = 0.1, kSafety = 0.1;
   double h_factored_ = -1, fail_t_ = 0;
+  bool fresh_ = false;  // the matrix was made for this step (a new h)
   bool diverged_ = false;
   std::string failure_;
   int nu_ = 0, m_ = 0, factored_rows_ = 0;
