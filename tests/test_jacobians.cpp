@@ -282,7 +282,8 @@ namespace {
 // A line of 20 elements from the seabed (resting part with contact and
 // friction) up to a heaving top, Morison drag and added mass on every
 // element: the SDEs are analytic, Morison and seabed by differences.
-std::string touchdown_scene(const char* jac) {
+std::string touchdown_scene(const char* jac, const char* dynamic_jac = nullptr) {
+  if (!dynamic_jac) dynamic_jac = jac;
   char buf[2048];
   std::snprintf(buf, sizeof buf, R"JSON({
     "environment": { "water": { "depth": 100 },
@@ -296,7 +297,7 @@ std::string touchdown_scene(const char* jac) {
       "ends": { "first": { "joint": "spherical" }, "last": { "joint": "spherical", "body": "vessel" } } } ],
     "analysis": [ { "type": "static", "jacobian": "%s" },
                   { "type": "dynamic", "t_end": 2,
-                    "solver": { "type": "generalized_alpha", "dt": 0.01, "jacobian": "%s" } } ] })JSON", jac, jac);
+                    "solver": { "type": "generalized_alpha", "dt": 0.01, "jacobian": "%s" } } ] })JSON", jac, dynamic_jac);
   return buf;
 }
 
@@ -331,21 +332,45 @@ TEST(Jacobians, StaticAnalyticMatchesFd) {
   EXPECT_GT(cf, 18);
 }
 
+namespace {
+// Statics, then 2 s of generalized_alpha, as `offdyn run` does.
+test::RunOutcome static_then_dynamic(const Model& m) {
+  test::RunOutcome out;
+  System sys(m);
+  std::vector<double> y = sys.initial_state();
+  EXPECT_TRUE(test::solve_static(m, sys, y).ok);
+  out.rec.n = int(y.size());
+  const Stage& st = m.stages.at(1);
+  out.result = st.solver->integrate(sys, y, 0.0, st.t_end, 0.5, out.rec, out.stats);
+  return out;
+}
+}  // namespace
+
+TEST(Jacobians, GeneralizedAlphaElementsMatchesFd) {
+  // `jacobian: "elements"` (the default): the matrix from every element's
+  // blocks (SDEs, Morison, seabed analytic; the joints by their own
+  // differences) and exact inertia terms, no residual differenced.
+  auto me = test::compile_ok(touchdown_scene("analytic", "elements")), mf = test::compile_ok(touchdown_scene("fd"));
+  ASSERT_TRUE(me && mf);
+  const test::RunOutcome e = static_then_dynamic(*me), f = static_then_dynamic(*mf);
+  ASSERT_TRUE(e.result.ok && f.result.ok) << e.result.message << f.result.message;
+  ASSERT_EQ(e.rec.y.size(), f.rec.y.size());
+  double dx = 0;
+  for (std::size_t k = 0; k < e.rec.y.size(); ++k) dx = std::max(dx, max_position_difference(*me, e.rec.y[k], f.rec.y[k]));
+  std::printf("generalized_alpha: elements %ld evaluations, %ld matrices, %ld for them; fd %ld, %ld, %ld; positions "
+              "differ by %.2e m\n", e.stats.rhs_evaluations, e.stats.jacobians, e.stats.jacobian_evaluations,
+              f.stats.rhs_evaluations, f.stats.jacobians, f.stats.jacobian_evaluations, dx);
+  // As GeneralizedAlphaAnalyticMatchesFd below: Newton's tolerance, beta h^2 per step.
+  EXPECT_LT(dx, 1e-5);
+  EXPECT_EQ(e.stats.jacobian_evaluations, 0);
+  EXPECT_GT(e.stats.jacobians, 0);
+  EXPECT_LT(e.stats.rhs_evaluations, f.stats.rhs_evaluations);
+}
+
 TEST(Jacobians, GeneralizedAlphaAnalyticMatchesFd) {
   auto ma = test::compile_ok(touchdown_scene("analytic")), mf = test::compile_ok(touchdown_scene("fd"));
   ASSERT_TRUE(ma && mf);
-  // From the static equilibrium, as `offdyn run` does.
-  auto run = [](const Model& m) {
-    test::RunOutcome out;
-    System sys(m);
-    std::vector<double> y = sys.initial_state();
-    EXPECT_TRUE(test::solve_static(m, sys, y).ok);
-    out.rec.n = int(y.size());
-    const Stage& st = m.stages.at(1);
-    out.result = st.solver->integrate(sys, y, 0.0, st.t_end, 0.5, out.rec, out.stats);
-    return out;
-  };
-  const test::RunOutcome a = run(*ma), f = run(*mf);
+  const test::RunOutcome a = static_then_dynamic(*ma), f = static_then_dynamic(*mf);
   ASSERT_TRUE(a.result.ok && f.result.ok) << a.result.message << f.result.message;
   ASSERT_EQ(a.rec.y.size(), f.rec.y.size());
   double dx = 0;
@@ -406,6 +431,21 @@ TEST(Jacobians, GeneralizedAlphaSpinningBushingChain) {
   EXPECT_EQ(f.stats.jacobian_evaluations, 19 * f.stats.jacobians);  // three colours
   // An exact matrix needs no more refreshes than the differenced one.
   EXPECT_LE(a.stats.jacobians, f.stats.jacobians);
+  // `jacobian: "elements"`: the inertia blocks built, no residual
+  // differenced; the same motion. (The gyroscopic part of those blocks is
+  // ~2 % of them at this spin: leaving it out changes little here, 484
+  // instead of 482 evaluations, so this does not check it.)
+  auto me = test::compile_ok(scene("elements"));
+  ASSERT_TRUE(me);
+  const test::RunOutcome e = test::integrate(*me, 0.1);
+  ASSERT_TRUE(e.result.ok) << e.result.message;
+  double de = 0;
+  for (std::size_t k = 0; k < e.rec.y.size(); ++k) de = std::max(de, max_position_difference(*me, e.rec.y[k], f.rec.y[k]));
+  std::printf("spinning chain: elements %ld evaluations, %ld matrices, %ld for them; positions differ from fd by %.2e m\n",
+              e.stats.rhs_evaluations, e.stats.jacobians, e.stats.jacobian_evaluations, de);
+  EXPECT_LT(de, 1e-6);
+  EXPECT_EQ(e.stats.jacobian_evaluations, 0);
+  EXPECT_LE(e.stats.jacobians, f.stats.jacobians);
 }
 
 namespace {
