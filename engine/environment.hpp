@@ -58,8 +58,10 @@ class Environment {
   }
   // True where the water's velocity and acceleration under the surface are
   // the same everywhere at a time (no waves, a uniform current): elements
-  // then need no spatial gradient of them for their Jacobians.
-  virtual bool uniform_water() const { return true; }
+  // then need no spatial gradient of them for their Jacobians. False unless
+  // an environment knows better (Sea does), so that one that overrides
+  // water_at() with waves gets the gradients.
+  virtual bool uniform_water() const { return false; }
   virtual Vec3 wind(const Vec3& x, double t) const { return Vec3::Zero(); }
   // The regular components of the sea state and the fade-in factor with its
   // two time derivatives (for vessel motions computed from RAOs).

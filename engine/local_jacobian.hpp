@@ -2,11 +2,12 @@
 // numerical derivatives of their own loads): the JacobianSink blocks of a
 // force element without analytic derivatives, and of a joint's reaction
 // -G^T lambda, by moving the kinematics of one of the element's own bodies
-// at a time and evaluating that element alone. A line's Morison and seabed
-// elements each read one body, so their blocks cost 12 evaluations of a
-// ~100 ns element instead of one whole-system residual per coloured column
-// of an implicit solver's matrix; and the blocks come as stiffness and
-// damping apart, which the solvers weigh by the step themselves.
+// at a time and evaluating that element alone: 12 evaluations of that
+// element per body it reads, instead of whole-model residuals per coloured
+// column of an implicit solver's matrix; and the blocks come as stiffness
+// and damping apart, which the solvers weigh by the step themselves. (Used
+// for contact, ropes, shock absorbers and the joints; a line's elements all
+// have analytic blocks.)
 #pragma once
 #include <vector>
 

@@ -189,13 +189,19 @@ void Morison::jacobian(const EvalContext& ctx, JacobianSink& sink) const {
 
 namespace {
 // The gradients of the water's velocity and acceleration at x (central
-// differences of the wave kinematics, with the surface above each point).
+// differences of the wave kinematics, with the surface above each point;
+// one-sided where a sample falls out of the water, above the surface or
+// below the seabed, whose zero kinematics would read as a huge gradient).
 void fluid_gradients(const Environment& env, const Vec3& x, double t, Mat3& Gu, Mat3& Ga) {
   constexpr double h = 1e-4;  // m: (k h)^2 ~ 1e-8 for waves as short as 6 m
+  const FluidSample c = env.water(x, t);
   for (int i = 0; i < 3; ++i) {
     const FluidSample p = env.water(x + h * Vec3::Unit(i), t), m = env.water(x - h * Vec3::Unit(i), t);
-    Gu.col(i) = (p.velocity - m.velocity) / (2 * h);
-    Ga.col(i) = (p.acceleration - m.acceleration) / (2 * h);
+    const FluidSample& hi = p.wet ? p : c;
+    const FluidSample& lo = m.wet ? m : c;
+    const double span = (p.wet ? h : 0.0) + (m.wet ? h : 0.0);
+    Gu.col(i) = span > 0 ? Vec3((hi.velocity - lo.velocity) / span) : Vec3::Zero();
+    Ga.col(i) = span > 0 ? Vec3((hi.acceleration - lo.acceleration) / span) : Vec3::Zero();
   }
 }
 }  // namespace

@@ -126,6 +126,12 @@ void Seabed::jacobian(const EvalContext& ctx, JacobianSink& sink) const {
       const Mat3 A = q == 1 ? Ea : Z, L = q == 1 ? El : Z;  // dea, del
       const Eigen::RowVector3d dN = length * (-(ds - dc * v.z()) * X.row(2) - damper * V.row(2));
       Mat3 dF = Vec3::UnitZ() * dN;
+      if (w == 0 && vt == 0) {
+        // At rest the law has a derivative only where mu_a = mu_l (its slope
+        // depends on the direction of sliding): the slopes along the two
+        // axes, -N mu / v_slip, are taken.
+        dF -= N / v_slip * (mu_a * ea * ea.transpose() + mu_l * el * el.transpose()) * V;
+      }
       if (w > 0) {
         const Eigen::RowVector3d dva = ea.transpose() * V + v.transpose() * A, dvl = el.transpose() * V + v.transpose() * L;
         const Mat3 dG = mu_a * mu_a * (ea * dva + va * A) + mu_l * mu_l * (el * dvl + vl * L);

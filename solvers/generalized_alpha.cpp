@@ -550,9 +550,12 @@ class GeneralizedAlpha : public Integrator {
       // alone cost a third residual in two steps of three on the line of
       // bench/scenes/line_heave.json. (theta >= 1 below the tolerance is
       // round-off, not divergence.)
-      const bool close = norm < 1 || (theta > 0 && theta < 1 && norm * theta / (1 - theta) < kSafety);
+      const bool contracts = theta > 0 && theta < 1;
+      const double left = contracts ? norm * theta / (1 - theta) : INFINITY;
+      const bool close = (theta > 0.5 && theta < 1 ? left < 1 : norm < 1) || left < kSafety;
       if (close && constraints_met(sys, y, t1, h)) return true;
-      const double ahead = refreshes || fresh_ || theta < kStaleTheta ? kFreshAhead : kStaleAhead;
+      const bool cheap = what_ == Differenced::Nothing;  // matrices of element blocks
+      const double ahead = refreshes || fresh_ || !cheap || theta < kStaleTheta ? kFreshAhead : kStaleAhead;
       const bool slow = theta >= 1 || (theta > 0 && std::log(norm) > ahead * -std::log(theta));
       if (slow) {
         if (refreshes == kMaxRefreshes || !refresh(sys, y, t1, h, stats)) return false;
@@ -604,9 +607,10 @@ class GeneralizedAlpha : public Integrator {
   static constexpr int kMaxIterations = 25, kMaxRefreshes = 3, kMaxHalvings = 5;
   // A matrix built from element blocks costs about four residuals: one from
   // earlier steps is rebuilt when more than two further iterations are
-  // foreseen (four before: on bench/scenes/line_heave.json 17 % more
-  // instructions at dt = 5 ms, the same at 10 ms and adaptive); one made in
-  // this step when more than four are.
+  // foreseen (with four, bench/scenes/line_heave.json at dt = 5 ms took 29 %
+  // more evaluations and 20 % more instructions; the same at 10 ms and
+  // adaptive); one made in this step, or one from differences (7 to 20
+  // residuals), when more than four are.
   static constexpr double kStaleAhead = 2, kFreshAhead = 4, kStaleTheta = 0.1, kSafety = 0.1;
   double h_factored_ = -1, fail_t_ = 0;
   bool fresh_ = false;  // the matrix was made for this step (a new h)

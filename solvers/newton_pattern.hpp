@@ -12,9 +12,9 @@
 // them are left out of the differences: the colouring and the rows that
 // the differences fill (col_rows) follow the other elements only, while the
 // pattern A still holds every coupling, the analytic ones included
-// (PatternSink adds them). A line whose SDEs are analytic leaves only its
-// single-body elements (Morison, seabed) to the differences: one colour per
-// coordinate. With Differenced::Nothing there are no groups and the dq
+// (PatternSink adds them). A line, whose SDEs, Morison and seabed elements
+// are analytic, leaves only its joints and the inertia terms to the
+// differences: one colour per coordinate. With Differenced::Nothing there are no groups and the dq
 // columns fill no rows by differences (col_rows empty): the solver loads
 // every block itself.
 #pragma once

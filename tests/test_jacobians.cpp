@@ -281,7 +281,7 @@ namespace {
 
 // A line of 20 elements from the seabed (resting part with contact and
 // friction) up to a heaving top, Morison drag and added mass on every
-// element: the SDEs are analytic, Morison and seabed by differences.
+// element: the SDEs, Morison and seabed are analytic (with "analytic" the joints and the inertia are differenced).
 std::string touchdown_scene(const char* jac, const char* dynamic_jac = nullptr) {
   if (!dynamic_jac) dynamic_jac = jac;
   char buf[2048];
@@ -326,7 +326,7 @@ TEST(Jacobians, StaticAnalyticMatchesFd) {
   // seabed's 1.1e5 N/m per metre and the line's much stiffer axial springs a
   // residual of 1e-6 W moves a node by at most ~1e-6 W / (k_bed l) ~ 5e-5 m.
   EXPECT_LT(dx, 5e-5);
-  // Differences of Morison and seabed alone need one colour (6 evaluations)
+  // Differences of the joints' bodies alone need one colour (6 evaluations)
   // plus two at y; all by differences, neighbouring elements clash (>= 3 colours, 18).
   EXPECT_LT(ca, 10);
   EXPECT_GT(cf, 18);
@@ -445,7 +445,8 @@ TEST(Jacobians, GeneralizedAlphaSpinningBushingChain) {
               e.stats.rhs_evaluations, e.stats.jacobians, e.stats.jacobian_evaluations, de);
   EXPECT_LT(de, 1e-6);
   EXPECT_EQ(e.stats.jacobian_evaluations, 0);
-  EXPECT_LE(e.stats.jacobians, f.stats.jacobians);
+  // (Its matrices are cheap, so it rebuilds a stale one sooner: more of them.)
+  EXPECT_LT(e.stats.rhs_evaluations, f.stats.rhs_evaluations);
 }
 
 namespace {
