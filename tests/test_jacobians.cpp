@@ -527,3 +527,40 @@ TEST(Jacobians, AllBlocksWithJointsAndDifferencedElements) {
     EXPECT_LT(ec, 1e-5) << "seed " << seed;
   }
 }
+
+TEST(Jacobians, GeneralizedAlphaElementsMatrixOnASpinningTop) {
+  // A heavy top spinning at 40 rad/s on a ball joint at the ground, tilted
+  // 30 degrees: the gyroscopic part of the inertia blocks (cv |w| I against
+  // ca I, ~1/4 here), the joint's rows G T / (beta h) and its reaction's
+  // stiffness (m g times the 0.5 m arm) all matter in the iteration matrix.
+  // With a tight tolerance each inexact part would slow Newton from
+  // quadratic to linear convergence, so the Newton residuals (evaluations
+  // less those spent on matrices) with `elements` must not exceed those
+  // with `fd` by more than a few per cent. (Tried: without the gyroscopic
+  // term they are 75 % more, without the joint's reaction stiffness 22 %
+  // more; without the rotation part of the constraint rows the run fails.)
+  auto scene = [](const char* jac) {
+    char buf[2048];
+    std::snprintf(buf, sizeof buf, R"JSON({ "gravity": [0, 0, -9.81],
+      "bodies": [ { "name": "top", "type": "rigid", "mass": 2, "inertia": [0.12, 0.12, 0.03],
+                    "position": [0.25, 0, 0.4330127018922193], "orientation": { "euler_zyx_deg": [0, 30, 0] },
+                    "angular_velocity": [0, 0, 40] } ],
+      "joints": [ { "name": "tip", "type": "spherical", "body1": "ground", "body2": "top", "at": [0, 0, 0] } ],
+      "analysis": [ { "type": "dynamic", "t_end": 1,
+                      "solver": { "type": "generalized_alpha", "dt": 0.005, "newton_tolerance": 1e-10,
+                                  "jacobian": "%s" } } ] })JSON", jac);
+    return std::string(buf);
+  };
+  auto me = test::compile_ok(scene("elements")), mf = test::compile_ok(scene("fd"));
+  ASSERT_TRUE(me && mf);
+  const test::RunOutcome e = test::integrate(*me, 0.05), f = test::integrate(*mf, 0.05);
+  ASSERT_TRUE(e.result.ok && f.result.ok) << e.result.message << f.result.message;
+  double dx = 0;
+  for (std::size_t k = 0; k < e.rec.y.size(); ++k) dx = std::max(dx, max_position_difference(*me, e.rec.y[k], f.rec.y[k]));
+  const long ne = e.stats.rhs_evaluations - e.stats.jacobian_evaluations;
+  const long nf = f.stats.rhs_evaluations - f.stats.jacobian_evaluations;
+  std::printf("spinning top: Newton residuals elements %ld (%ld matrices), fd %ld (%ld matrices); positions differ by %.2e m\n",
+              ne, e.stats.jacobians, nf, f.stats.jacobians, dx);
+  EXPECT_LT(dx, 1e-6);  // Newton tolerance 1e-10: the runs agree far closer
+  EXPECT_LE(ne, nf * 105 / 100);
+}
