@@ -309,6 +309,15 @@ double max_position_difference(const Model& m, const std::vector<double>& a, con
   return d;
 }
 
+// The largest position difference between two runs of one model, over their outputs.
+double run_difference(const Model& m, const test::RunOutcome& a, const test::RunOutcome& b) {
+  EXPECT_EQ(a.rec.y.size(), b.rec.y.size());
+  double d = 0;
+  for (std::size_t k = 0; k < a.rec.y.size() && k < b.rec.y.size(); ++k)
+    d = std::max(d, max_position_difference(m, a.rec.y[k], b.rec.y[k]));
+  return d;
+}
+
 }  // namespace
 
 TEST(Jacobians, StaticAnalyticMatchesFd) {
@@ -355,8 +364,7 @@ TEST(Jacobians, GeneralizedAlphaElementsMatchesFd) {
   const test::RunOutcome e = static_then_dynamic(*me), f = static_then_dynamic(*mf);
   ASSERT_TRUE(e.result.ok && f.result.ok) << e.result.message << f.result.message;
   ASSERT_EQ(e.rec.y.size(), f.rec.y.size());
-  double dx = 0;
-  for (std::size_t k = 0; k < e.rec.y.size(); ++k) dx = std::max(dx, max_position_difference(*me, e.rec.y[k], f.rec.y[k]));
+  const double dx = run_difference(*me, e, f);
   std::printf("generalized_alpha: elements %ld evaluations, %ld matrices, %ld for them; fd %ld, %ld, %ld; positions "
               "differ by %.2e m\n", e.stats.rhs_evaluations, e.stats.jacobians, e.stats.jacobian_evaluations,
               f.stats.rhs_evaluations, f.stats.jacobians, f.stats.jacobian_evaluations, dx);
@@ -373,8 +381,7 @@ TEST(Jacobians, GeneralizedAlphaAnalyticMatchesFd) {
   const test::RunOutcome a = static_then_dynamic(*ma), f = static_then_dynamic(*mf);
   ASSERT_TRUE(a.result.ok && f.result.ok) << a.result.message << f.result.message;
   ASSERT_EQ(a.rec.y.size(), f.rec.y.size());
-  double dx = 0;
-  for (std::size_t k = 0; k < a.rec.y.size(); ++k) dx = std::max(dx, max_position_difference(*ma, a.rec.y[k], f.rec.y[k]));
+  const double dx = run_difference(*ma, a, f);
   const double ca = double(a.stats.jacobian_evaluations) / a.stats.jacobians;
   const double cf = double(f.stats.jacobian_evaluations) / f.stats.jacobians;
   std::printf("generalized_alpha: analytic %ld evaluations, %ld matrices, %.1f evaluations each; fd %ld, %ld, %.1f; "
@@ -419,8 +426,7 @@ TEST(Jacobians, GeneralizedAlphaSpinningBushingChain) {
   ASSERT_TRUE(ma && mf);
   const test::RunOutcome a = test::integrate(*ma, 0.1), f = test::integrate(*mf, 0.1);
   ASSERT_TRUE(a.result.ok && f.result.ok) << a.result.message << f.result.message;
-  double dx = 0;
-  for (std::size_t k = 0; k < a.rec.y.size(); ++k) dx = std::max(dx, max_position_difference(*ma, a.rec.y[k], f.rec.y[k]));
+  const double dx = run_difference(*ma, a, f);
   std::printf("spinning chain: analytic %ld evaluations, %ld matrices, %ld for them; fd %ld, %ld, %ld; "
               "positions differ by %.2e m\n", a.stats.rhs_evaluations, a.stats.jacobians, a.stats.jacobian_evaluations,
               f.stats.rhs_evaluations, f.stats.jacobians, f.stats.jacobian_evaluations, dx);
@@ -439,8 +445,7 @@ TEST(Jacobians, GeneralizedAlphaSpinningBushingChain) {
   ASSERT_TRUE(me);
   const test::RunOutcome e = test::integrate(*me, 0.1);
   ASSERT_TRUE(e.result.ok) << e.result.message;
-  double de = 0;
-  for (std::size_t k = 0; k < e.rec.y.size(); ++k) de = std::max(de, max_position_difference(*me, e.rec.y[k], f.rec.y[k]));
+  const double de = run_difference(*me, e, f);
   std::printf("spinning chain: elements %ld evaluations, %ld matrices, %ld for them; positions differ from fd by %.2e m\n",
               e.stats.rhs_evaluations, e.stats.jacobians, e.stats.jacobian_evaluations, de);
   EXPECT_LT(de, 1e-6);
@@ -555,8 +560,7 @@ TEST(Jacobians, GeneralizedAlphaElementsMatrixOnASpinningTop) {
   ASSERT_TRUE(me && mf);
   const test::RunOutcome e = test::integrate(*me, 0.05), f = test::integrate(*mf, 0.05);
   ASSERT_TRUE(e.result.ok && f.result.ok) << e.result.message << f.result.message;
-  double dx = 0;
-  for (std::size_t k = 0; k < e.rec.y.size(); ++k) dx = std::max(dx, max_position_difference(*me, e.rec.y[k], f.rec.y[k]));
+  const double dx = run_difference(*me, e, f);
   const long ne = e.stats.rhs_evaluations - e.stats.jacobian_evaluations;
   const long nf = f.stats.rhs_evaluations - f.stats.jacobian_evaluations;
   std::printf("spinning top: Newton residuals elements %ld (%ld matrices), fd %ld (%ld matrices); positions differ by %.2e m\n",
