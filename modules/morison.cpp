@@ -9,6 +9,7 @@
 // the mass matrix (AddedMass), not into the forces (except its centripetal
 // part -Ma w x (w x d) on a rotating body).
 #include <cmath>
+#include <utility>
 
 #include "engine/model_builder.hpp"
 #include "modules/modules.hpp"
@@ -39,10 +40,15 @@ class Morison : public ForceElement, public MorisonSpec {
     return len > 0;
   }
 
+  // The ends of segment s of the axis from A to B (world).
+  std::pair<Vec3, Vec3> segment_ends(const Vec3& A, const Vec3& B, int s) const {
+    return {A + (B - A) * (double(s) / segments), A + (B - A) * (double(s + 1) / segments)};
+  }
+
   // Every segment under the surface above its middle (as wet_part sees it).
   bool wholly_wet(const Vec3& A, const Vec3& B, double t) const {
     for (int s = 0; s < segments; ++s) {
-      const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
+      const auto [a, b] = segment_ends(A, B, s);
       const Vec3 m = 0.5 * (a + b);
       const double zs = env->water_level + env->elevation(m.x(), m.y(), t);
       if (a.z() >= zs || b.z() >= zs) return false;
@@ -55,7 +61,7 @@ class Morison : public ForceElement, public MorisonSpec {
   template <class Wet>
   void each_wet_segment(const Vec3& A, const Vec3& B, double t, Wet&& wet) const {
     for (int s = 0; s < segments; ++s) {
-      const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
+      const auto [a, b] = segment_ends(A, B, s);
       double len, eta;
       Vec3 x;
       if (wet_part(a, b, t, len, x, eta)) wet(len, x, eta);
@@ -177,7 +183,7 @@ void Morison::jacobian(const EvalContext& ctx, JacobianSink& sink) const {
   const Vec3 tax = (B - A).normalized();
   Mat6 K = Mat6::Zero(), C = Mat6::Zero();
   for (int s = 0; s < segments; ++s) {
-    const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
+    const auto [a, b] = segment_ends(A, B, s);
     const Vec3 m = 0.5 * (a + b);
     const double eta = env->elevation(m.x(), m.y(), ctx.t), zs = env->water_level + eta;
     const bool a_wet = a.z() < zs, b_wet = b.z() < zs;  // as wet_part
@@ -255,7 +261,7 @@ void Morison::wet_segment(const EvalContext& ctx, const BodyKin& k, double len, 
 void Morison::cut_segment(const EvalContext& ctx, const BodyKin& k, int s, Mat6& K, Mat6& C) const {
   auto load = [&](const BodyKin& kk, Vec3& F, Vec3& M) {
     const Vec3 A = kk.r + kk.R * from, B = kk.r + kk.R * to;
-    const Vec3 a = A + (B - A) * (double(s) / segments), b = A + (B - A) * (double(s + 1) / segments);
+    const auto [a, b] = segment_ends(A, B, s);
     double len, eta;
     Vec3 x, Fd, Fb;
     F.setZero(), M.setZero();

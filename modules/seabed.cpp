@@ -20,6 +20,22 @@ constexpr double kSmooth = 1e-4;  // m
 class Seabed : public ForceElement, public SeabedSpec {
  public:
 
+  // The normal law per metre at penetration pen > 0: spring force, damping
+  // coefficient, and their slopes in pen.
+  struct Normal {
+    double spring, damper, dspring, ddamper;
+  };
+  Normal normal_law(double pen) const {
+    // C1 start over the first kSmooth of penetration: a Newton iteration
+    // would cycle at the kink of k * max(0, pen) (nodes touching and lifting).
+    // The damping comes in over the same kSmooth: c v at the instant of
+    // touch would be a jump of the force, across which Newton cycles (a
+    // generalized_alpha run of line_heave with c > 0 failed at the first
+    // landing even at h = 0.3 ms with newton_tolerance 1e-8).
+    if (pen < kSmooth) return {k * pen * pen / (2 * kSmooth), c * pen / kSmooth, k * pen / kSmooth, c / kSmooth};
+    return {k * (pen - 0.5 * kSmooth), c, k, 0.0};
+  }
+
   void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
     const BodyKin& kb = ctx.body(body);
     Vec3 total = Vec3::Zero();
@@ -35,15 +51,8 @@ class Seabed : public ForceElement, public SeabedSpec {
       max_pen = std::max(max_pen, pen);
       if (pen <= 0) continue;
       const Vec3 v = ctx.velocity_at(body, x);
-      // C1 start over the first kSmooth of penetration: a Newton iteration
-      // would cycle at the kink of k * max(0, pen) (nodes touching and lifting).
-      const double spring = pen < kSmooth ? k * pen * pen / (2 * kSmooth) : k * (pen - 0.5 * kSmooth);
-      // The damping comes in over the same kSmooth: c v at the instant of
-      // touch would be a jump of the force, across which Newton cycles (a
-      // generalized_alpha run of line_heave with c > 0 failed at the first
-      // landing even at h = 0.3 ms with newton_tolerance 1e-8).
-      const double damper = pen < kSmooth ? c * pen / kSmooth : c;
-      const double N = std::max(0.0, (spring - damper * v.z()) * length);
+      const Normal law = normal_law(pen);
+      const double N = std::max(0.0, (law.spring - law.damper * v.z()) * length);
       if (N == 0) continue;
       const double va = v.dot(ea), vl = v.dot(el);
       const double w = std::sqrt(mu_a * mu_a * va * va + mu_l * mu_l * vl * vl);
@@ -105,12 +114,9 @@ void Seabed::jacobian(const EvalContext& ctx, JacobianSink& sink) const {
     const double pen = z_bed - (x.z() - offset);
     if (pen <= 0) continue;
     const Vec3 v = ctx.velocity_at(body, x);
-    const bool start = pen < kSmooth;
-    const double spring = start ? k * pen * pen / (2 * kSmooth) : k * (pen - 0.5 * kSmooth);
-    const double damper = start ? c * pen / kSmooth : c;
-    const double N = (spring - damper * v.z()) * length;
+    const Normal law = normal_law(pen);
+    const double N = (law.spring - law.damper * v.z()) * length;
     if (N <= 0) continue;
-    const double ds = start ? k * pen / kSmooth : k, dc = start ? c / kSmooth : 0;
     const double va = v.dot(ea), vl = v.dot(el);
     const double w = std::sqrt(mu_a * mu_a * va * va + mu_l * mu_l * vl * vl), vt = std::sqrt(va * va + vl * vl);
     const double root = std::sqrt(vt * vt + v_slip * v_slip), sl = vt / root;
@@ -124,7 +130,7 @@ void Seabed::jacobian(const EvalContext& ctx, JacobianSink& sink) const {
       if (q == 2) V += I;
       if (q == 3) V -= Sd;
       const Mat3 A = q == 1 ? Ea : Z, L = q == 1 ? El : Z;  // dea, del
-      const Eigen::RowVector3d dN = length * (-(ds - dc * v.z()) * X.row(2) - damper * V.row(2));
+      const Eigen::RowVector3d dN = length * (-(law.dspring - law.ddamper * v.z()) * X.row(2) - law.damper * V.row(2));
       Mat3 dF = Vec3::UnitZ() * dN;
       if (w == 0 && vt == 0) {
         // At rest the law has a derivative only where mu_a = mu_l (its slope

@@ -241,20 +241,16 @@ class GeneralizedAlpha : public Integrator {
     NewtonPattern P(sys, what_);
     nu_ = P.nu, m_ = P.m;
     row_entries_.clear();
-    if (what_ == Differenced::Nothing && m_) {  // where the constraint rows' dq entries are
-      const Model& model = sys.model();
-      const ConstraintSolver* cs = sys.constraint_solver();
-      for (int c = 0; c < int(model.constraints.size()); ++c)
-        for (int r = 0; r < model.constraints[c]->rows(); ++r)
-          for (int side = 0; side < 2; ++side) {
-            RowEntry e;
-            e.row = cs->row_offset(c) + r, e.side = side;
-            e.body = side ? model.constraints[c]->body2 : model.constraints[c]->body1;
-            if (P.uoff[e.body] < 0) continue;
-            for (int i = 0; i < P.ncoord[e.body]; ++i) e.index[i] = P.value_index(nu_ + e.row, P.uoff[e.body] + i);
-            row_entries_.push_back(e);
-          }
-    }
+    if (what_ == Differenced::Nothing)  // where the constraint rows' dq entries are
+      for (int k = 0; k < m_; ++k)
+        for (int side = 0; side < 2; ++side) {
+          RowEntry e;
+          e.row = k, e.side = side;
+          e.body = side ? P.row_bodies[k].second : P.row_bodies[k].first;
+          if (P.uoff[e.body] < 0) continue;
+          for (int i = 0; i < P.ncoord[e.body]; ++i) e.index[i] = P.value_index(nu_ + k, P.uoff[e.body] + i);
+          row_entries_.push_back(e);
+        }
     use_analytic_ = P.analytic;
     groups_ = std::move(P.groups);
     col_rows_ = std::move(P.col_rows);
@@ -416,10 +412,7 @@ class GeneralizedAlpha : public Integrator {
     }
     sys.skip_analytic(false);
     if (use_analytic_) {
-      for (std::size_t b = 0; b < uoff_.size(); ++b)
-        if (ncoord_[b] == 6) tangent_[b] = so3_right_jacobian(h * Vec3(x_[uoff_[b] + 3], x_[uoff_[b] + 4], x_[uoff_[b] + 5]));
-      step_state(h);
-      set_state(sys, ytrial_, y, h);
+      iterate_state(sys, y, h);
       PatternSink sink(uoff_, ncoord_, A_, -h, -gamma_ / beta_, &tangent_);
       sys.load_jacobian(t1, ytrial_.data(), sink);
     }
@@ -430,6 +423,15 @@ class GeneralizedAlpha : public Integrator {
     }
     factored_rows_ = enabled_rows(sys);
     return lu_.factor(A_);
+  }
+
+  // The state at the current iterate (ytrial_, v1_) and the tangent map
+  // T(h x_j) of each rigid body's rotation increment, for the blocks.
+  void iterate_state(const System& sys, const std::vector<double>& y, double h) {
+    step_state(h);
+    set_state(sys, ytrial_, y, h);
+    for (std::size_t b = 0; b < uoff_.size(); ++b)
+      if (ncoord_[b] == 6) tangent_[b] = so3_right_jacobian(h * Vec3(x_[uoff_[b] + 3], x_[uoff_[b] + 4], x_[uoff_[b] + 5]));
   }
 
   // d(G^T lambda)/d lambda_k = G^T e_k at the last constraint evaluation; a
@@ -459,10 +461,7 @@ class GeneralizedAlpha : public Integrator {
   bool element_jacobian(System& sys, const std::vector<double>& y, double t1, double h) {
     double* values = A_.valuePtr();
     std::fill(values, values + A_.nonZeros(), 0.0);
-    step_state(h);
-    set_state(sys, ytrial_, y, h);
-    for (std::size_t b = 0; b < uoff_.size(); ++b)
-      if (ncoord_[b] == 6) tangent_[b] = so3_right_jacobian(h * Vec3(x_[uoff_[b] + 3], x_[uoff_[b] + 4], x_[uoff_[b] + 5]));
+    iterate_state(sys, y, h);
     const double cv = gamma_ / beta_, ca = (1 - am_) / ((1 - af_) * beta_ * h);
     PatternSink loads(uoff_, ncoord_, A_, -h, -cv, &tangent_);
     sys.load_all_jacobians(t1, ytrial_.data(), x_.data() + nu_, loads);

@@ -27,7 +27,7 @@ NewtonPattern::NewtonPattern(System& sys, Differenced differenced) : what(differ
   std::vector<std::set<int>> full = force_adjacency(model), adj = force_adjacency(model, analytic);
   auto link = [&](const std::vector<int>& bs) { link_bodies(adj, bs), link_bodies(full, bs); };
   std::vector<std::vector<int>> crows(nb);  // constraint rows touching each body
-  std::vector<std::pair<int, int>> row_bodies(m);
+  row_bodies.assign(m, {0, 0});
   int row = 0;
   for (const auto& c : model.constraints) {
     link({c->body1, c->body2});

@@ -42,6 +42,7 @@ struct NewtonPattern {
   std::vector<std::vector<int>> index;     // value index in A of (column, col_rows[column][k])
   std::vector<int> diag;                   // value index of the diagonal entry of each column
   std::vector<int> uoff, ncoord;           // per body: first velocity coordinate (-1: not dynamic), count
+  std::vector<std::pair<int, int>> row_bodies;  // per constraint row: its joint's body1, body2
   Eigen::SparseMatrix<double> A;           // the pattern (compressed, column-major), diagonal included
   int value_index(int row, int col) const;
 };
