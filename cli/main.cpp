@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 
@@ -56,9 +57,9 @@ bool open_scene(const Common& c, Registry& reg, SceneFile& scene) {
   return load_plugins(paths, reg);
 }
 
-std::unique_ptr<Model> prepare(const Common& c, const Registry& reg, const SceneFile& scene,
-                               const std::string& case_name, const Overrides& o) {
-  Diagnostics diag;
+// The model of one configuration (a case, or "" for the base scene); problems go to diag.
+std::unique_ptr<Model> compile_case(const Registry& reg, const SceneFile& scene, const std::string& case_name,
+                                    const Overrides& o, Diagnostics& diag) {
   diag.set_case(case_name);
   json doc;
   std::unique_ptr<Model> model;
@@ -66,8 +67,35 @@ std::unique_ptr<Model> prepare(const Common& c, const Registry& reg, const Scene
     apply_overrides(doc, o, reg, diag);
     if (diag.ok()) model = compile_scene(doc, reg, diag, scene.path.parent_path());
   }
-  if (!diag.ok()) std::cerr << diag.format(c.scene, scene.map);
   return diag.ok() ? std::move(model) : nullptr;
+}
+
+std::unique_ptr<Model> prepare(const Common& c, const Registry& reg, const SceneFile& scene,
+                               const std::string& case_name, const Overrides& o) {
+  Diagnostics diag;
+  auto model = compile_case(reg, scene, case_name, o, diag);
+  if (!diag.ok()) std::cerr << diag.format(c.scene, scene.map);
+  return model;
+}
+
+// `validate --channels`: the channels grouped by the object that outputs them, with units.
+void list_channels(const Model& model, std::ostream& out) {
+  std::vector<std::string> objects;
+  for (const auto& ch : model.channels)
+    if (std::find(objects.begin(), objects.end(), ch.object) == objects.end()) objects.push_back(ch.object);
+  std::size_t width = 0;
+  for (const auto& ch : model.channels) width = std::max(width, ch.name.size() - ch.object.size());
+  for (const auto& obj : objects) {
+    const auto first = std::find_if(model.channels.begin(), model.channels.end(),
+                                    [&](const Channel& c) { return c.object == obj; });
+    out << obj << "  (" << first->object_type << ")\n";
+    for (const auto& ch : model.channels) {
+      if (ch.object != obj) continue;
+      std::string q = ch.name.substr(obj.size() + 1), unit = "[" + ch.unit + "]";
+      out << "  " << q << std::string(width + 1 - q.size(), ' ') << unit << std::string(unit.size() < 9 ? 9 - unit.size() : 1, ' ')
+          << (ch.size == 3 ? "x y z  " : "       ") << ch.doc << '\n';
+    }
+  }
 }
 
 void add_common(CLI::App* cmd, Common& c) {
@@ -118,7 +146,10 @@ int run_cli(int argc, char** argv) {
 
   auto* validate = app.add_subcommand("validate", "check a scene and every case in it without running");
   add_common(validate, val_c);
-  validate->add_flag("--channels", channels, "also list the output channels the scene offers");
+  validate->add_flag("--channels", channels, "also list the output channels the scene offers, by object, with units");
+  std::string expand_case;
+  validate->add_option("--expand", expand_case, "print the scene CASE resolves to (patches applied, patterns "
+                       "expanded; without CASE the base scene) and stop")->expected(0, 1);
 
   auto* compare = app.add_subcommand("compare", "run a scene with several solvers and compare cost and results");
   Common cmp_c;
@@ -177,21 +208,34 @@ int run_cli(int argc, char** argv) {
     if (!load_plugins(val_c.plugins, reg)) return kInvalid;
     SceneFile scene;
     if (!open_scene(val_c, reg, scene)) return kInvalid;
+    if (validate->count("--expand")) {  // the resolved scene of one case, runnable as it is
+      Diagnostics diag;
+      diag.set_case(expand_case);
+      json doc;
+      if (!apply_case(scene.doc, expand_case, doc, diag)) {
+        std::cerr << diag.format(val_c.scene, scene.map);
+        return kInvalid;
+      }
+      doc.erase("cases");
+      std::cout << doc.dump(2) << '\n';
+      return kOk;
+    }
     std::vector<std::string> cases = {val_c.case_name};
     if (val_c.case_name.empty() && scene.doc.contains("cases") && scene.doc["cases"].is_object())
       for (const auto& [k, v] : scene.doc["cases"].items()) cases.push_back(k);
-    bool ok = true;
+    std::vector<std::pair<std::string, Diagnostics>> runs;
     for (const auto& c : cases) {
-      auto model = prepare(val_c, reg, scene, c, {});
-      ok = ok && model;
-      if (model && channels && c == cases.front())
-        for (const auto& ch : model->channels)
-          std::cout << ch.name << (ch.size == 3 ? " (x y z)" : "") << "  [" << ch.unit << "]\n";
+      runs.push_back({c, Diagnostics()});
+      auto model = compile_case(reg, scene, c, {}, runs.back().second);
+      if (model && channels && c == cases.front()) list_channels(*model, std::cout);
     }
-    if (ok)
+    // A problem of the base scene shows in every case: written once, naming where it occurs.
+    const std::string report = format_by_case(runs, val_c.scene, scene.map);
+    std::cerr << report;
+    if (report.empty())
       std::cerr << "offdyn: " << val_c.scene << " is valid (" << cases.size()
                 << (cases.size() == 1 ? " configuration" : " configurations, base and cases") << ")\n";
-    return ok ? kOk : kInvalid;
+    return report.empty() ? kOk : kInvalid;
   }
 
   if (*compare) {

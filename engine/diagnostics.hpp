@@ -38,13 +38,31 @@ struct Diagnostic {
   std::string expected;  // what would be accepted
   std::string case_name;  // set when the problem is in a case of the scene
   SourcePos pos;          // explicit position (syntax errors); else looked up by pointer
+  std::string note;        // which instance of a pattern, where the pointer is as written
+  bool as_written = false;  // the pointer is into the text as written (a pattern, a case), not the resolved scene
+};
+
+// Where an item of the resolved scene was written. Case patches by name and
+// patterns move items to other indices than the text has, so a pointer into
+// the resolved scene ("/forces/7/gap") is mapped back to what the user wrote.
+struct Origin {
+  std::string resolved;              // the item in the resolved scene: "/forces/7"
+  std::vector<std::string> written;  // where to look, in order: "/cases/C/forces/hoist", "/forces/2/template"
+  std::string shown;                 // pointer to print instead of `resolved` ("" keeps it)
+  std::string note;                  // "pattern instance i=3": printed with the error
+  // A pattern instance's name and its template's ("m3", "m${i}"): messages name
+  // the template, so one problem of every instance is one line.
+  std::string name, template_name;
 };
 
 class Diagnostics {
  public:
   void error(std::string pointer, std::string message, std::string found = {},
              std::string expected = {});
-  void add(const Diagnostic& d) { items_.push_back(d); }
+  void add(const Diagnostic& d) {  // tagged with the current case unless it has one
+    items_.push_back(d);
+    if (items_.back().case_name.empty()) items_.back().case_name = case_;
+  }
   // An error at a known position in the text (a JSON syntax error).
   void error_at(SourcePos pos, std::string message, std::string pointer = {});
   bool ok() const { return items_.empty(); }
@@ -52,15 +70,33 @@ class Diagnostics {
   const std::vector<Diagnostic>& items() const { return items_; }
   // Case name put on every diagnostic added from now on ("" for the base scene).
   void set_case(std::string name) { case_ = std::move(name); }
+  // Origins of the resolved scene's items (set by apply_case), used by format().
+  void set_origins(std::vector<Origin> o) { origins_ = std::move(o); }
+  const std::vector<Origin>& origins() const { return origins_; }
 
   // "file:line:col: error: /bodies/0/mass: ... (found -5; expected a number > 0)".
   // Pointers are looked up in `map`; for a case, first under /cases/NAME.
   std::string format(const std::string& file, const SourceMap& map) const;
+  // One line per diagnostic, as format() writes it but without the "[case X] "
+  // tag (grouping by case is the caller's: format_by_case).
+  std::vector<std::string> lines(const std::string& file, const SourceMap& map) const;
 
  private:
+  struct Line {
+    std::string where, note, what;  // "file:l:c: error: [case] /pointer: ", which instance, the problem
+  };
+  Line line(const Diagnostic& d, const std::string& file, const SourceMap& map, bool with_case) const;
+  std::vector<std::string> merged_lines(const std::string& file, const SourceMap& map, bool with_case) const;
   std::vector<Diagnostic> items_;
   std::string case_;
+  std::vector<Origin> origins_;
 };
+
+// The diagnostics of several configurations of one scene (the base scene "",
+// then its cases), each problem written once: a problem common to several
+// configurations names them ("[cases A, B]", "[the base scene and all 6 cases]").
+std::string format_by_case(const std::vector<std::pair<std::string, Diagnostics>>& runs, const std::string& file,
+                           const SourceMap& map);
 
 // Closest candidate by edit distance, or "" if none is plausibly meant.
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);

@@ -34,9 +34,20 @@ bool valid_name(const std::string& n) {
 }  // namespace
 
 bool Parameters::evaluate(const std::string& expr, double& value, std::string& error) const {
+  return evaluate(expr, {}, value, error);
+}
+
+bool Parameters::evaluate(const std::string& expr, const std::map<std::string, double>& extra, double& value,
+                          std::string& error) const {
   try {
     mu::Parser p;
-    setup(p, values_);
+    if (extra.empty()) {
+      setup(p, values_);
+    } else {
+      std::map<std::string, double> all = values_;
+      for (const auto& [k, v] : extra) all[k] = v;
+      setup(p, all);
+    }
     p.SetExpr(expr);
     value = p.Eval();
     if (!std::isfinite(value)) {

@@ -21,6 +21,9 @@ class Parameters {
   // Evaluates an expression over the parameters. Returns false and sets
   // `error` on failure.
   bool evaluate(const std::string& expr, double& value, std::string& error) const;
+  // The same with more names defined (a pattern's variables); they shadow parameters.
+  bool evaluate(const std::string& expr, const std::map<std::string, double>& extra, double& value,
+                std::string& error) const;
   // A JSON number, or a string "=expr": the number it denotes.
   bool to_number(const nlohmann::json& v, double& value, std::string& error) const;
   const std::map<std::string, double>& values() const { return values_; }

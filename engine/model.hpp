@@ -26,6 +26,8 @@ struct Channel {
   std::string unit;
   Source source = Source::Element;
   int index = 0;     // body index, or offset into the element output buffer
+  std::string object, object_type;  // what outputs it ("hook", "point_mass"), for listings
+  std::string doc;                  // one line, where the element gives one
 };
 
 struct Stage {

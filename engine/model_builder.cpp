@@ -19,9 +19,16 @@ std::string suggestion(const std::string& word, const std::vector<std::string>& 
 }
 }  // namespace
 
+bool ModelBuilder::failed(const std::string& name) const {
+  for (const auto& f : failed_)  // the item itself or one of its parts: "pipe" fails "pipe.3" and "pipe.last"
+    if (name.compare(0, f.size(), f) == 0 && (name.size() == f.size() || name[f.size()] == '.')) return true;
+  return false;
+}
+
 int ModelBuilder::body(const std::string& name, const std::string& ptr) {
   auto it = model_.body_index.find(name);
   if (it != model_.body_index.end()) return it->second;
+  if (failed(name)) return 0;
   diag_.error(ptr, "no body named '" + name + "'", "\"" + name + "\"",
               suggestion(name, keys_of(model_.body_index)));
   return 0;
@@ -58,6 +65,7 @@ std::optional<PointRef> ModelBuilder::point(const json& v, const std::string& pt
   const std::string bname = s.substr(0, dot), marker = s.substr(dot + 1);
   auto it = model_.body_index.find(bname);
   if (it == model_.body_index.end()) {
+    if (failed(bname)) return std::nullopt;
     diag_.error(ptr, "no body named '" + bname + "' (in point '" + s + "')", "\"" + s + "\"",
                 suggestion(bname, keys_of(model_.body_index)));
     return std::nullopt;
@@ -75,6 +83,7 @@ std::optional<PointRef> ModelBuilder::point(const json& v, const std::string& pt
 const Motion* ModelBuilder::motion(const std::string& name, const std::string& ptr, bool pose) {
   auto it = model_.motion_by_name.find(name);
   if (it == model_.motion_by_name.end()) {
+    if (failed(name)) return nullptr;
     diag_.error(ptr, "no motion named '" + name + "'", "\"" + name + "\"",
                 suggestion(name, keys_of(model_.motion_by_name)));
     return nullptr;
@@ -170,6 +179,7 @@ const Constraint* ModelBuilder::constraint(const std::string& name, const std::s
   if (const Constraint* c = model_.find_constraint(name)) return c;
   std::vector<std::string> names;
   for (const auto& c : model_.constraints) names.push_back(c->name);
+  if (failed(name)) return nullptr;
   diag_.error(ptr, "no joint named '" + name + "'", "\"" + name + "\"", suggestion(name, names));
   return nullptr;
 }

@@ -50,6 +50,11 @@ class ModelBuilder {
   // A joint built earlier, by name; reports a dangling name at `ptr`.
   const Constraint* constraint(const std::string& name, const std::string& ptr);
 
+  // Names of scene items whose entries had errors: a reference to one (or to
+  // its parts, "pipe.3") is not reported again, the cause was (one error per cause).
+  void mark_failed(const std::string& name) { failed_.push_back(name); }
+  bool failed(const std::string& name) const;
+
   Model& model() { return model_; }
   // The scene's environment (built before motions, bodies and forces).
   const Environment& environment() const { return *model_.environment; }
@@ -64,6 +69,7 @@ class ModelBuilder {
   const Parameters& params_;
   std::filesystem::path base_dir_;
   bool ground_declared_ = false;
+  std::vector<std::string> failed_;
 };
 
 }  // namespace offdyn

@@ -73,8 +73,8 @@ std::string name_of(const json& item) {
 }
 
 // Dispatches one scene item to its type's factory through the registry.
-void build_item(const Registry& reg, Category cat, const json& item, const std::string& ptr,
-                const std::string& display, ModelBuilder& b) {
+void dispatch_item(const Registry& reg, Category cat, const json& item, const std::string& ptr,
+                   const std::string& display, ModelBuilder& b) {
   Diagnostics& diag = b.diag();
   if (!item.is_object()) {
     diag.error(ptr, std::string("a ") + category_name(cat) + " must be an object",
@@ -107,6 +107,15 @@ void build_item(const Registry& reg, Category cat, const json& item, const std::
   t->build(r, b);
 }
 
+// An item whose entry has errors is marked failed, so that what refers to it
+// (its channels, a joint on it) reports nothing more: one error per cause.
+void build_item(const Registry& reg, Category cat, const json& item, const std::string& ptr,
+                const std::string& display, ModelBuilder& b) {
+  const std::size_t before = b.diag().size();
+  dispatch_item(reg, cat, item, ptr, display, b);
+  if (b.diag().size() > before && !display.empty()) b.mark_failed(display);
+}
+
 void build_section(const Registry& reg, Category cat, const json& scene, ModelBuilder& b) {
   const std::string key = category_section(cat);
   if (!scene.contains(key)) return;
@@ -130,17 +139,25 @@ void build_section(const Registry& reg, Category cat, const json& scene, ModelBu
 void add_body_channels(Model& m) {
   auto add = [&m](const std::string& name, int i) {
     using S = Channel::Source;
-    m.channels.push_back({name + ".position", 3, "m", S::BodyPosition, i});
-    m.channels.push_back({name + ".velocity", 3, "m/s", S::BodyVelocity, i});
-    m.channels.push_back({name + ".acceleration", 3, "m/s^2", S::BodyAcceleration, i});
-    m.channels.push_back({name + ".angular_velocity", 3, "rad/s", S::BodyAngularVelocity, i});
-    m.channels.push_back({name + ".euler_zyx", 3, "rad", S::BodyEuler, i});
+    m.channels.push_back({name + ".position", 3, "m", S::BodyPosition, i, "", "", "centre of mass, world axes"});
+    m.channels.push_back({name + ".velocity", 3, "m/s", S::BodyVelocity, i, "", "", "of the centre of mass, world axes"});
+    m.channels.push_back({name + ".acceleration", 3, "m/s^2", S::BodyAcceleration, i, "", "",
+                          "of the centre of mass, world axes"});
+    if (m.bodies[i].kind == BodyKind::PointMass) return;  // no attitude: no angles, no angular velocity
+    m.channels.push_back({name + ".angular_velocity", 3, "rad/s", S::BodyAngularVelocity, i, "", "", "body axes"});
+    m.channels.push_back({name + ".euler_zyx", 3, "rad", S::BodyEuler, i, "", "", "yaw, pitch, roll (ZYX)"});
+  };
+  auto add_named = [&](const std::string& name, int i) {
+    const std::size_t first = m.channels.size();
+    add(name, i);
+    for (std::size_t k = first; k < m.channels.size(); ++k)
+      m.channels[k].object = name, m.channels[k].object_type = m.bodies[i].type;
   };
   for (std::size_t i = 1; i < m.bodies.size(); ++i)
-    if (m.bodies[i].kind != BodyKind::Ground) add(m.bodies[i].name, int(i));
+    if (m.bodies[i].kind != BodyKind::Ground) add_named(m.bodies[i].name, int(i));
   // Aliases (a line's NAME.first and NAME.last) output under their own names too.
   for (const auto& [name, i] : m.body_index)
-    if (i > 0 && name != m.bodies[i].name && m.bodies[i].kind != BodyKind::Ground) add(name, i);
+    if (i > 0 && name != m.bodies[i].name && m.bodies[i].kind != BodyKind::Ground) add_named(name, i);
 }
 
 void layout(Model& m, Diagnostics& diag) {
@@ -155,14 +172,15 @@ void layout(Model& m, Diagnostics& diag) {
     m.force_output_offset.push_back(m.output_size);
     for (const auto& c : f->channels()) {
       m.channels.push_back({f->name + "." + c.quantity, c.size, c.unit, Channel::Source::Element,
-                            m.output_size});
+                            m.output_size, f->name, f->type, c.doc});
       m.output_size += c.size;
     }
   }
   for (const auto& c : m.constraints) {
     m.constraint_output_offset.push_back(m.output_size);
     for (const auto& ch : c->channels()) {
-      m.channels.push_back({c->name + "." + ch.quantity, ch.size, ch.unit, Channel::Source::Element, m.output_size});
+      m.channels.push_back({c->name + "." + ch.quantity, ch.size, ch.unit, Channel::Source::Element, m.output_size,
+                            c->name, c->type, ch.doc});
       m.output_size += ch.size;
     }
   }
@@ -205,31 +223,6 @@ bool load_scene_file(const std::filesystem::path& path, SceneFile& scene, Diagno
   for (const auto& [p, pos] : scene.map.duplicate_keys())
     diag.error_at(pos, "key '" + p.substr(p.rfind('/') + 1) + "' is written twice in one object (each key once)", p);
   return diag.ok();
-}
-
-bool apply_case(const json& scene, const std::string& name, json& out, Diagnostics& diag) {
-  out = scene;
-  if (name.empty()) return true;
-  std::vector<std::string> names;
-  if (scene.contains("cases") && scene["cases"].is_object())
-    for (const auto& [k, v] : scene["cases"].items()) names.push_back(k);
-  if (std::find(names.begin(), names.end(), name) == names.end()) {
-    const std::string g = did_you_mean(name, names);
-    diag.error("/cases", "no case named '" + name + "'", name,
-               g.empty() ? (names.empty() ? "the scene defines no cases" : "one of the scene's cases")
-                         : "did you mean '" + g + "'?");
-    return false;
-  }
-  const json& patch = scene["cases"][name];
-  if (!patch.is_object()) {
-    diag.error("/cases/" + pointer_token(name), "a case must be a merge-patch object",
-               short_dump(patch), "{ ... }");
-    return false;
-  }
-  out.merge_patch(patch);
-  out.erase("cases");  // a case does not carry the other cases along
-  if (scene.contains("cases")) out["cases"] = scene["cases"];
-  return true;
 }
 
 void apply_overrides(json& scene, const Overrides& o, const Registry& reg, Diagnostics& diag) {
@@ -286,8 +279,8 @@ std::vector<std::filesystem::path> scene_plugins(const json& scene, const std::f
 namespace {
 
 // The joints or drivers a stage's `release` or `engage` names, by index.
-std::vector<int> constraint_indices(const Model& model, const json& stage, const char* key, const std::string& ptr,
-                                    Diagnostics& diag) {
+std::vector<int> constraint_indices(const Model& model, const ModelBuilder& b, const json& stage, const char* key,
+                                    const std::string& ptr, Diagnostics& diag) {
   std::vector<int> out;
   if (!stage.contains(key) || !stage[key].is_array()) return out;  // a wrong kind is reported by the reader
   std::vector<std::string> names;
@@ -301,6 +294,7 @@ std::vector<int> constraint_indices(const Model& model, const json& stage, const
       out.push_back(int(it - names.begin()));
       continue;
     }
+    if (b.failed(name)) continue;  // its own entry's error was reported
     const std::string g = did_you_mean(name, names);
     diag.error(ptr + "/" + key + "/" + std::to_string(i), "no joint or driver named '" + name + "'",
                "\"" + name + "\"", g.empty() ? "the name of a joint, a driver or a line end (NAME.end_first)"
@@ -313,6 +307,11 @@ std::vector<int> constraint_indices(const Model& model, const json& stage, const
 
 std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Diagnostics& diag,
                                      const std::filesystem::path& base_dir) {
+  if (has_patterns(scene)) {  // a scene handed over unresolved: resolve its patterns first
+    json resolved;
+    if (!apply_case(scene, "", resolved, diag)) return nullptr;
+    return compile_scene(resolved, reg, diag, base_dir);
+  }
   auto model = std::make_unique<Model>();
   Parameters params;
   params.load(scene.contains("parameters") ? scene["parameters"] : json(), "/parameters", diag);
@@ -373,8 +372,8 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
     if (!st.is_object()) continue;
     Stage stage;
     stage.pointer = ptr;
-    stage.release = constraint_indices(*model, st, "release", ptr, diag);
-    stage.engage = constraint_indices(*model, st, "engage", ptr, diag);
+    stage.release = constraint_indices(*model, b, st, "release", ptr, diag);
+    stage.engage = constraint_indices(*model, b, st, "engage", ptr, diag);
     const std::string kind = string_or(st, "type", "dynamic");
     if (kind == "static") {
       const TypeInfo* t = reg.find(Category::Solver, "static");
@@ -441,7 +440,7 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
     for (std::size_t i = 0; i < chans.size(); ++i) {
       if (!chans[i].is_string()) continue;
       const std::string name = chans[i].get<std::string>();
-      if (std::find(known.begin(), known.end(), name) == known.end()) {
+      if (std::find(known.begin(), known.end(), name) == known.end() && !b.failed(name)) {
         const std::string g = did_you_mean(name, known);
         diag.error("/output/channels/" + std::to_string(i), "no channel named '" + name + "'",
                    "\"" + name + "\"", g.empty() ? "a channel listed by offdyn validate --channels"

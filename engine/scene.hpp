@@ -21,8 +21,14 @@ struct SceneFile {
 // Reads and parses (comments allowed). Problems go to `diag`; never throws.
 bool load_scene_file(const std::filesystem::path& path, SceneFile& scene, Diagnostics& diag);
 
-// The scene with case `name` merged in (RFC 7386); "" means the base scene.
+// The scene a case resolves to ("" means the base scene): the case's merge
+// patch (RFC 7386, with arrays of named objects patchable by name) applied and
+// the patterns expanded (engine/pattern.hpp). Sets diag's origins, so errors
+// in the resolved scene point at the text as written. False on a problem.
 bool apply_case(const json& scene, const std::string& name, json& out, Diagnostics& diag);
+
+// True where an array of named objects holds a pattern entry.
+bool has_patterns(const json& scene);
 
 // Command-line overrides of the dynamic stages (--solver, --dt, --t-end).
 struct Overrides {
