@@ -43,7 +43,7 @@ void RigidJoint::evaluate(const EvalContext& ctx, ConstraintRow* p) const {
   (void)z2;
 }
 
-std::vector<ParamSpec> rigid_joint_params(bool with_axis) {
+std::vector<ParamSpec> rigid_joint_params(bool with_axis, bool with_lock) {
   std::vector<ParamSpec> p = {
       param("body1", PType::BodyName, "first body (ground allowed)").req(),
       param("body2", PType::BodyName, "second body").req(),
@@ -53,7 +53,17 @@ std::vector<ParamSpec> rigid_joint_params(bool with_axis) {
     p.push_back(param("axis_frame", PType::Choice, "axes the axis is given in").one_of({"world", "body1", "body2"})
                     .def("world"));
   }
+  if (with_lock)
+    p.push_back(param("lock", PType::Any, "true: the joint's free coordinates are locked (a constraint NAME.lock "
+                      "that stages release and engage); \"released\": the lock starts released; default false"));
   return p;
+}
+
+std::vector<ChannelSpec> rigid_joint_outputs(RigidJoint::Kind kind) {
+  std::vector<ChannelSpec> c = RigidJoint().channels();
+  if (kind != RigidJoint::Kind::Fixed)
+    for (auto& l : joint_lock_channels(kind, true)) c.push_back(std::move(l));
+  return c;
 }
 
 void build_rigid_joint(const ParamReader& r, ModelBuilder& b, RigidJoint::Kind kind) {
@@ -104,7 +114,9 @@ void build_rigid_joint(const ParamReader& r, ModelBuilder& b, RigidJoint::Kind k
     if (B->kind == BodyKind::PointMass && (kind != RigidJoint::Kind::Spherical || s.norm() > 1e-12))
       r.error(key, "a point mass takes only a spherical joint at its own position", "\"" + B->name + "\"",
               "a rigid body, or a spherical joint at the point mass");
+  const RigidJoint joint = *j;
   b.add_constraint(std::move(j));
+  add_joint_lock(r, b, joint);
 }
 
 }  // namespace offdyn

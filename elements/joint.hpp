@@ -21,8 +21,17 @@ class RigidJoint : public Constraint {
   }
 };
 
-// Builds a joint of `kind` from its scene entry: body1, body2, at, axis.
+// Builds a joint of `kind` from its scene entry: body1, body2, at, axis, lock.
 void build_rigid_joint(const ParamReader& r, ModelBuilder& b, RigidJoint::Kind kind);
-std::vector<ParamSpec> rigid_joint_params(bool with_axis);
+// with_lock: the `lock` key of the joints with free coordinates.
+std::vector<ParamSpec> rigid_joint_params(bool with_axis, bool with_lock);
+// The documented channels of the joint types: the joint's own, and those of its lock.
+std::vector<ChannelSpec> rigid_joint_outputs(RigidJoint::Kind kind);
+
+// The joint's lock (joint_lock.cpp): adds the constraint JOINT.lock where the
+// entry's `lock` asks for one, engaged from the start unless "released".
+void add_joint_lock(const ParamReader& r, ModelBuilder& b, const RigidJoint& j);
+// A lock's channels; `documented`: named lock.QUANTITY for the joint type's reference.
+std::vector<ChannelSpec> joint_lock_channels(RigidJoint::Kind kind, bool documented);
 
 }  // namespace offdyn

@@ -9,8 +9,8 @@ void register_fixed_joint(Registry& reg) {
   t.name = "fixed";
   t.category = Category::Joint;
   t.summary = "weld: no relative motion (6 constraints)";
-  t.params = rigid_joint_params(false);
-  t.outputs = RigidJoint().channels();
+  t.params = rigid_joint_params(false, false);
+  t.outputs = rigid_joint_outputs(RigidJoint::Kind::Fixed);
   t.build = [](const ParamReader& r, ModelBuilder& b) { build_rigid_joint(r, b, RigidJoint::Kind::Fixed); };
   reg.add(std::move(t));
 }

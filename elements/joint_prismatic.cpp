@@ -9,8 +9,8 @@ void register_prismatic_joint(Registry& reg) {
   t.name = "prismatic";
   t.category = Category::Joint;
   t.summary = "slider along an axis, no relative rotation (5 constraints)";
-  t.params = rigid_joint_params(true);
-  t.outputs = RigidJoint().channels();
+  t.params = rigid_joint_params(true, true);
+  t.outputs = rigid_joint_outputs(RigidJoint::Kind::Prismatic);
   t.build = [](const ParamReader& r, ModelBuilder& b) { build_rigid_joint(r, b, RigidJoint::Kind::Prismatic); };
   reg.add(std::move(t));
 }

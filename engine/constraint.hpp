@@ -37,6 +37,12 @@ class Constraint {
                        double* out) const;
   // World point about which the joint moment is reported (default body2 origin).
   virtual Vec3 reaction_point(const EvalContext& ctx) const { return ctx.body(body2).r; }
+  // A lock (a joint's `lock`) holds its coordinates where they are when a
+  // stage engages it: their values then become its zero (ConstraintSolver::hold).
+  // Other constraints close to where they were built.
+  virtual bool holds_where_engaged() const { return false; }
+
+  bool starts_enabled = true;  // false: switched off until a stage engages it (a lock given as "released")
 
   int body1 = 0, body2 = 0;
   std::string name, type, pointer;

@@ -12,10 +12,11 @@ ConstraintSolver::ConstraintSolver(const Model& model) : model_(model) {
     if (bodies[b].dynamic()) uoff_[b] = nu_, nu_ += bodies[b].kind == BodyKind::Rigid ? 6 : 3;
   for (const auto& c : model.constraints) row_offset_.push_back(m_), m_ += c->rows();
   rows_.resize(m_);
-  enabled_.assign(model.constraints.size(), 1);
+  for (const auto& c : model.constraints) enabled_.push_back(c->starts_enabled);
   row_on_.assign(m_, 1);
   offset0_.assign(m_, 0.0);
   offset_.assign(m_, 0.0);
+  held_at_.assign(m_, 0.0);
   R_.assign(bodies.size(), Mat3::Identity());
   per_body_.resize(bodies.size());
   if (m_ == 0) return;
@@ -67,7 +68,7 @@ void ConstraintSolver::evaluate(const EvalContext& ctx) {
       continue;
     }
     c.evaluate(ctx, rows);
-    for (int r = 0; r < c.rows(); ++r) rows[r].phi -= offset_[row_offset_[k] + r];
+    for (int r = 0; r < c.rows(); ++r) rows[r].phi -= offset_[row_offset_[k] + r] + held_at_[row_offset_[k] + r];
     // A kinematic body's velocity and acceleration are known: move them to the right-hand side.
     for (int side = 0; side < 2; ++side) {
       const int b = side == 0 ? c.body1 : c.body2;
@@ -252,6 +253,17 @@ void ConstraintSolver::capture_offsets(const std::vector<int>& constraints) {
       const int row = row_offset_[c] + r;
       offset0_[row] = rows_[row].phi + offset_[row];
     }
+}
+
+void ConstraintSolver::hold(const std::vector<int>& constraints) {
+  for (int c : constraints) {
+    if (!model_.constraints[c]->holds_where_engaged()) continue;
+    for (int r = 0; r < model_.constraints[c]->rows(); ++r) {
+      const int row = row_offset_[c] + r;
+      held_at_[row] += rows_[row].phi;
+      rows_[row].phi = 0;
+    }
+  }
 }
 
 void ConstraintSolver::latch(const EvalContext& ctx) {

@@ -51,6 +51,9 @@ class ConstraintSolver {
   // listed constraints; scale_offsets(s) makes the offsets s times that
   // (s = 1 - i/N over the load steps; 0 clears them).
   void capture_offsets(const std::vector<int>& constraints);
+  // For the listed constraints that hold where engaged (locks): their phi at
+  // the last evaluation becomes their zero, and is reported as 0 at once.
+  void hold(const std::vector<int>& constraints);
   // Holds each constraint's own enabled(ctx) at its value now until unlatch():
   // a solver that stops at the constraints' switches (idas) changes the
   // equations only there, not inside a step.
@@ -90,6 +93,7 @@ class ConstraintSolver {
   std::vector<char> held_;                       // enabled(ctx) at latch()
   bool latched_ = false;
   std::vector<double> offset0_, offset_;         // captured phi and the part of it still subtracted
+  std::vector<double> held_at_;                  // a lock's phi where a stage engaged it, always subtracted
   std::vector<std::vector<Entry>> per_body_;
   std::vector<std::pair<int, int>> pairs_;  // (i, j), i >= j, in assembly order
   std::vector<int> sparse_index_;           // value index in S_ per pair

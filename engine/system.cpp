@@ -618,20 +618,27 @@ std::string System::begin_stage(const Stage& stage, double t, const double* y) {
   if (stage.engage.empty()) return {};
   kinematics(t, y);
   cs.evaluate(EvalContext(t, ws_.kin.data()));
+  cs.hold(stage.engage);  // locks hold where they are now
   if (stage.kind == Stage::Kind::Static) {
     cs.capture_offsets(stage.engage);
     return {};
   }
   const double size = std::max(1.0, position_scale(y));  // joints count as closed within 1e-8 of it
+  std::vector<double> u(nu_), rate(cs.rows());
+  get_velocities(y, u.data());
+  cs.velocity_residual(u.data(), rate.data());
   for (int c : stage.engage) {
-    double gap = 0;
+    const bool lock = model_.constraints[c]->holds_where_engaged();
+    double gap = 0;  // a lock: how fast its coordinates move, per second
     for (int r = 0; r < model_.constraints[c]->rows(); ++r)
-      gap = std::max(gap, std::abs(cs.row_data()[cs.row_offset(c) + r].phi));
+      gap = std::max(gap, std::abs(lock ? rate[cs.row_offset(c) + r] : cs.row_data()[cs.row_offset(c) + r].phi));
     if (gap > 1e-8 * size) {
       for (std::size_t i = 0; i < stage.engage.size(); ++i) cs.set_enabled(stage.engage[i], before[i]);  // as it was
       std::ostringstream msg;
-      msg << "stage " << stage.pointer << " engages '" << model_.constraints[c]->name << "', which is open by " << gap
-          << " (m or rad) at t = " << t << " s; engage it in a static stage, which closes it over its load steps";
+      msg << "stage " << stage.pointer << " engages '" << model_.constraints[c]->name << "', which is "
+          << (lock ? "moving at " : "open by ") << gap << (lock ? " (m/s or rad/s)" : " (m or rad)") << " at t = " << t
+          << " s; engage it in a static stage, which "
+          << (lock ? "holds it where it is at the stage's start" : "closes it over its load steps");
       return msg.str();
     }
   }

@@ -75,7 +75,8 @@ class System {
   // At a stage's start: switches its `release` constraints off and its
   // `engage` ones on. A static stage closes engaged joints over its load
   // steps (their present gap is captured as an offset); a dynamic stage needs
-  // them closed. Returns an error message, or an empty string.
+  // them closed. An engaged lock holds where it is (a dynamic stage needs it
+  // at rest). Returns an error message, or an empty string.
   std::string begin_stage(const Stage& stage, double t, const double* y);
   // Largest distance of a dynamic body's origin from the world origin in y:
   // the model's size, against which the solvers measure joint closure.
