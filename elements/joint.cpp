@@ -54,8 +54,9 @@ std::vector<ParamSpec> rigid_joint_params(bool with_axis, bool with_lock) {
                     .def("world"));
   }
   if (with_lock)
-    p.push_back(param("lock", PType::Any, "true: the joint's free coordinates are locked (a constraint NAME.lock "
-                      "that stages release and engage); \"released\": the lock starts released; default false"));
+    p.push_back(param("lock", PType::Any, "true, false or \"released\": true locks the joint's free coordinates "
+                      "(a constraint NAME.lock that stages release and engage; engaged, it holds the joint where it "
+                      "is); \"released\": the lock starts released").def(false));
   return p;
 }
 

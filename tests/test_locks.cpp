@@ -82,11 +82,12 @@ void run(Staged& r, const std::string& scene, std::vector<std::string> channels 
                                });
 }
 
-// Largest |Phi| (the held lock included) and displacement of the bob over the recorded outputs after t0.
-std::pair<double, double> drift_after(Staged& r, double t0, const std::vector<double>& y_ref) {
+// Largest |Phi| (the held lock included) and displacement of the bob from
+// y_ref over the recorded outputs in [t0, t1].
+std::pair<double, double> drift(Staged& r, double t0, double t1, const std::vector<double>& y_ref) {
   double phi = 0, moved = 0;
   for (std::size_t i = 0; i < r.rec.t.size(); ++i) {
-    if (r.rec.t[i] < t0) continue;
+    if (r.rec.t[i] < t0 || r.rec.t[i] > t1) continue;
     phi = std::max(phi, r.sys->constraint_residual(r.rec.t[i], r.rec.y[i].data()).first);
     moved = std::max(moved, (position(r.rec.y[i]) - position(y_ref)).norm());
   }
@@ -133,13 +134,11 @@ TEST_P(LockedPendulum, HoldsTheWeightAndReleasedSwingsWithTheEllipticPeriod) {
     EXPECT_NEAR((Vec3(reaction.data()) - M).norm(), 0, kReaction * mgl);
   }
   // Locked, the bob moves only by the projection's drift (tolerance 1e-11 m, rad).
-  const auto [phi, moved] = drift_after(r, 0, ys);
-  const auto [phi_released, moved_released] = drift_after(r, 1.0 + 1e-9, ys);
-  (void)moved_released;
-  double moved_locked = 0;
-  for (std::size_t i = 0; i < r.rec.t.size() && r.rec.t[i] <= 1.0; ++i)
-    moved_locked = std::max(moved_locked, (position(r.rec.y[i]) - position(ys)).norm());
+  const auto [phi, moved_locked] = drift(r, 0, 1.0, ys);
+  const double phi_released = drift(r, 1.0 + 1e-9, r.t, ys).first;
   EXPECT_LT(moved_locked, 1e-10);
+  EXPECT_LT(phi, 1e-10);
+  EXPECT_LT(phi_released, 1e-10);
   // Released: 1 ms outputs interpolate a crossing to ~1e-8 s and rk4 at
   // dt = 1e-3 errs far less (test_joints V2): the same 2e-6 of the period.
   const std::vector<double> tc = upward_crossings(r.rec, 1.0);
@@ -149,7 +148,6 @@ TEST_P(LockedPendulum, HoldsTheWeightAndReleasedSwingsWithTheEllipticPeriod) {
   std::printf("[locks] %s: lock moment %.12f N m (m g L sin th0 %.12f), locked drift %.1e m, max |Phi| %.1e "
               "(released %.1e); released period %.9f s (elliptic %.9f, small-angle %.9f)\n",
               joint, -M.y(), mgl, moved_locked, phi, phi_released, (tc.back() - tc.front()) / (tc.size() - 1), T, T0);
-  EXPECT_LT(phi, 1e-10);
 }
 
 INSTANTIATE_TEST_SUITE_P(Joints, LockedPendulum, testing::Values("revolute", "spherical"));
@@ -229,7 +227,7 @@ TEST_P(EngageHolds, WhereTheStageFindsTheJoint) {
     EXPECT_NEAR(r.after[1].at("pin.lock.reaction")[0], -Mw.y(), kReaction * Mw.norm());
     EXPECT_NEAR((M - Vec3(0, -Mw.y(), 0)).norm(), 0, kReaction * Mw.norm());
   }
-  const auto [phi, moved] = drift_after(r, 0.5 + 1e-9, y2);
+  const auto [phi, moved] = drift(r, 0.5 + 1e-9, r.t, y2);
   std::printf("[locks] engage %s, then %s: held at %.6f deg (start 60, attitude turned %.4f rad), static moved "
               "%.1e m; lock moment %.9f N m (weight %.9f); then max |Phi| %.1e, moved %.1e m\n",
               joint, solver, th1, spin_angle, (position(y2) - p1).norm(), M.norm(), Mw.norm(), phi, moved);
@@ -244,7 +242,12 @@ INSTANTIATE_TEST_SUITE_P(
     Solvers, EngageHolds,
     testing::Combine(testing::Values("revolute", "spherical"),
                      testing::Values(R"({ "type": "rk4", "dt": 1e-3 })", R"({ "type": "dopri5" })",
-                                     R"({ "type": "idas" })", R"({ "type": "generalized_alpha", "dt": 1e-3 })")));
+                                     R"({ "type": "idas" })", R"({ "type": "generalized_alpha", "dt": 1e-3 })")),
+    [](const testing::TestParamInfo<EngageHolds::ParamType>& info) {  // revolute_rk4, ...
+      const std::string s = std::get<1>(info.param);
+      const std::size_t a = s.find(": \"") + 3;
+      return std::string(std::get<0>(info.param)) + "_" + s.substr(a, s.find('"', a) - a);
+    });
 
 // A dynamic stage engages a lock only where the joint is at rest (a moving
 // joint would be stopped by an impact the stage cannot integrate): after a
