@@ -38,6 +38,11 @@ class EvalContext {
   // Fraction of gravity applied (static load stepping ramps it from 0 to 1);
   // elements with weight-like loads (buoyancy) scale them by it too.
   double gravity_scale = 1.0;
+  // In a static stage (one run_stages began with System::begin_stage): the
+  // kinematics of every body when the stage started, so that an element can
+  // measure displacements since then (a contact's sticking friction);
+  // nullptr in dynamic stages and outside stages.
+  const BodyKin* stage_start = nullptr;
 
  private:
   const BodyKin* kin_;
@@ -174,6 +179,11 @@ class ForceElement {
   // time, else empty. System::check asks after every step, so the run stops
   // there with exit 3 and keeps its results.
   virtual std::string fault(const EvalContext& ctx) const { return {}; }
+  // At the end of a static stage (ctx.stage_start set): what the element has
+  // to say about its state there (a contact point whose friction is at its
+  // limit, so that it slides), else empty. run_stages adds it to a converged
+  // stage's notes and to a failed stage's message.
+  virtual std::string static_note(const EvalContext& ctx) const { return {}; }
 
   std::string name;
   std::string type;

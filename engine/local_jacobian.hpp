@@ -19,8 +19,9 @@ namespace offdyn {
 class LocalDifferences {
  public:
   explicit LocalDifferences(const Model& model);
-  // The kinematics (all bodies) that the next calls take derivatives at.
-  void set_kinematics(const BodyKin* kin);
+  // The kinematics (all bodies) that the next calls take derivatives at,
+  // and those at the start of a static stage (EvalContext::stage_start).
+  void set_kinematics(const BodyKin* kin, const BodyKin* stage_start = nullptr);
   // Element e (model.forces[e]): its blocks go to sink, its loads at the
   // kinematics are added to base (per body).
   void element(int e, double t, double gravity_scale, JacobianSink& sink, BodyLoad* base);
@@ -37,6 +38,7 @@ class LocalDifferences {
   static constexpr double kTranslation = 1e-8, kRotation = 1e-7, kVelocity = 1e-7;
 
  private:
+  const BodyKin* stage_start_ = nullptr;
   // The loads of one element or joint at kin_, added into loads_.
   using Evaluate = void (LocalDifferences::*)(int, double, double, const double*);
   struct Plan {

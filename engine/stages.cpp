@@ -71,6 +71,11 @@ std::string run_stages(const Model& model, System& sys, std::vector<double>& y, 
         out.warnings = out.statics.warnings;
         // An element outside its law at the equilibrium (a rope at its floor) fails it too.
         if (std::string f = out.ok ? sys.fault() : std::string(); !f.empty()) out.ok = false, out.message = f;
+        // What elements say about the end of the stage (a contact sliding in statics).
+        for (const std::string& n : sys.static_notes(t, y.data())) {
+          if (out.ok) out.statics.notes.push_back(n);
+          else out.message += "; " + n;
+        }
       } else {
         const IntegrationResult r = st.solver->integrate(sys, y, t, t + st.t_end, model.output_dt, sink, out.stats);
         out.ok = r.ok, out.message = r.message;

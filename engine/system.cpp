@@ -137,6 +137,7 @@ void System::apply_loads(double t) {
   }
   EvalContext ctx(t, ws_.kin.data());
   ctx.gravity_scale = gravity_scale_;
+  ctx.stage_start = stage_start();
   Loads loads(ws_.loads.data());
   for (std::size_t e = 0; e < model_.forces.size(); ++e)
     if (!skip_analytic_ || !model_.forces[e]->has_jacobian())
@@ -182,6 +183,7 @@ void System::load_blocks(double t, const double* y, const double* lambda, bool a
   kinematics(t, y);
   EvalContext ctx(t, ws_.kin.data());
   ctx.gravity_scale = gravity_scale_;
+  ctx.stage_start = stage_start();
   for (BodyLoad& l : jac_loads_) l = BodyLoad{};
   Loads loads(jac_loads_.data());
   ToVelocityCoordinates conv(model_, ws_.kin.data(), out);
@@ -193,7 +195,7 @@ void System::load_blocks(double t, const double* y, const double* lambda, bool a
     f.jacobian(ctx, sum);
   }
   if (all) {
-    local_->set_kinematics(ws_.kin.data());
+    local_->set_kinematics(ws_.kin.data(), stage_start());
     for (int e : local_elements_) local_->element(e, t, gravity_scale_, sum, jac_loads_.data());
     if (constraints_) {
       constraints_->evaluate(ctx);
@@ -535,7 +537,8 @@ std::pair<double, double> System::constraint_residual(double t, const double* y)
 }
 
 std::string System::fault() const {
-  const EvalContext ctx(kin_t_, ws_.kin.data());
+  EvalContext ctx(kin_t_, ws_.kin.data());
+  ctx.stage_start = stage_start();
   for (const auto& f : model_.forces) {
     std::string m = f->fault(ctx);
     if (!m.empty()) return m;
@@ -609,6 +612,8 @@ double System::position_scale(const double* y) const {
 }
 
 std::string System::begin_stage(const Stage& stage, double t, const double* y) {
+  in_static_stage_ = stage.kind == Stage::Kind::Static;
+  if (in_static_stage_) kinematics(t, y), stage_start_kin_ = ws_.kin;
   if (stage.release.empty() && stage.engage.empty()) return {};
   ConstraintSolver& cs = *constraints_;  // the scene only names existing constraints
   std::vector<char> before;
@@ -636,6 +641,18 @@ std::string System::begin_stage(const Stage& stage, double t, const double* y) {
     }
   }
   return {};
+}
+
+std::vector<std::string> System::static_notes(double t, const double* y) {
+  std::vector<std::string> out;
+  if (!in_static_stage_) return out;
+  kinematics(t, y);
+  EvalContext ctx(t, ws_.kin.data());
+  ctx.gravity_scale = gravity_scale_;
+  ctx.stage_start = stage_start();
+  for (const auto& f : model_.forces)
+    if (std::string n = f->static_note(ctx); !n.empty()) out.push_back(std::move(n));
+  return out;
 }
 
 }  // namespace offdyn

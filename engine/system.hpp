@@ -77,6 +77,9 @@ class System {
   // steps (their present gap is captured as an offset); a dynamic stage needs
   // them closed. Returns an error message, or an empty string.
   std::string begin_stage(const Stage& stage, double t, const double* y);
+  // The elements' static notes (ForceElement::static_note) at (t, y) of a
+  // static stage; empty outside one.
+  std::vector<std::string> static_notes(double t, const double* y);
   // Largest distance of a dynamic body's origin from the world origin in y:
   // the model's size, against which the solvers measure joint closure.
   double position_scale(const double* y) const;
@@ -149,6 +152,11 @@ class System {
   std::unique_ptr<BlockSum> block_sum_;
   std::vector<double> jac_lambda_;      // load_all_jacobians' multipliers, switched-off rows zero
   bool skip_analytic_ = false;  // apply_loads leaves out the elements with analytic Jacobians
+  // The kinematics at the start of the present stage, when it is static
+  // (EvalContext::stage_start); in_static_stage_ false in a dynamic one.
+  std::vector<BodyKin> stage_start_kin_;
+  bool in_static_stage_ = false;
+  const BodyKin* stage_start() const { return in_static_stage_ ? stage_start_kin_.data() : nullptr; }
 };
 
 }  // namespace offdyn

@@ -278,6 +278,58 @@ TEST(Jacobians, SeabedFirstContact) {
 }
 
 namespace {
+// A rigid box pressing at three points, 5 cm deep, on a plane fixed to a
+// second rigid body (both turned, both moving: all four blocks of the pair),
+// with the plane's x axis turned in it; `friction` and `extra` go into the
+// contact. friction_velocity 0.5 m/s and stick_length 0.05 m keep the law
+// off saturation at the random states (speeds ~1 m/s, moves ~2 cm).
+std::string contact_scene(const char* friction, const char* extra = "") {
+  const Mat3 R = euler_zyx_to_matrix(20 * M_PI / 180, 10 * M_PI / 180, -5 * M_PI / 180);
+  const Vec3 a = Vec3(1, 2, 0.5) + R * Vec3(0, 0, 0.45);
+  char buf[2048];
+  std::snprintf(buf, sizeof buf, R"JSON({ "gravity": [0, 0, -9.81],
+    "bodies": [ { "name": "deck", "type": "rigid", "mass": 50, "inertia": [4, 5, 6], "position": [1, 2, 0.5],
+                  "orientation": { "euler_zyx_deg": [20, 10, -5] } },
+                { "name": "a", "type": "rigid", "mass": 5, "inertia": [1, 2, 2], "position": [%.17g, %.17g, %.17g],
+                  "orientation": { "euler_zyx_deg": [20, 10, -5] } } ],
+    "forces": [ { "name": "c", "type": "contact", "body": "a", "points": [[0.5, 0.4, -0.5], [-0.5, 0.3, -0.5], [0.1, -0.4, -0.5]],
+                  "surface": { "body": "deck", "point": [0, 0, 0], "normal": [0, 0, 1], "x_axis": [1, 1, 0.3] },
+                  "stiffness": 1e4, "damping": 50, "friction": %s, "friction_velocity": 0.5, "stick_length": 0.05%s } ],
+    "analysis": [ { "type": "static" } ] })JSON", a.x(), a.y(), a.z(), friction, extra);
+  return buf;
+}
+}  // namespace
+
+TEST(Jacobians, ContactFrictionIsotropicEllipticAndRail) {
+  // The velocity law: the spring and damping on a turning, moving plane, the
+  // scalar friction law and the elliptic one (and a rail: free along y).
+  check_scene("contact isotropic", contact_scene("0.4"), 0.02, 0.02);
+  check_scene("contact elliptic", contact_scene(R"({ "x": 0.5, "y": 0.2 })"), 0.02, 0.02);
+  check_scene("contact rail", contact_scene(R"({ "x": 0.5, "y": 0 })"), 0.02, 0.02);
+}
+
+TEST(Jacobians, ContactStaticFriction) {
+  // In a static stage with static_friction: the law on each point's
+  // displacement from where it was when the stage began (System::begin_stage
+  // at the initial state), the plane carrying the anchors with it.
+  for (const char* friction : {"0.4", R"({ "x": 0.5, "y": 0.2 })"}) {
+    auto m = test::compile_ok(contact_scene(friction, R"(, "static_friction": true)"));
+    ASSERT_TRUE(m);
+    System sys(*m);
+    const std::vector<double> y0 = sys.initial_state();
+    ASSERT_EQ(sys.begin_stage(m->stages.at(0), 0, y0.data()), "");
+    for (unsigned seed : {1u, 2u, 3u}) {
+      const std::vector<double> y = random_state(sys, seed, 0.02, 0.02);
+      const Errors e = compare(sys, y, kStep);
+      std::printf("contact static %s seed %u: |K| %.3g error %.2e, |C| %.3g error %.2e\n", friction, seed, e.kmax, e.k,
+                  e.cmax, e.c);
+      EXPECT_LT(e.k, kTol) << friction << " seed " << seed;
+      EXPECT_LT(e.c, kTol) << friction << " seed " << seed;
+    }
+  }
+}
+
+namespace {
 
 // A line of 20 elements from the seabed (resting part with contact and
 // friction) up to a heaving top, Morison drag and added mass on every
