@@ -127,8 +127,8 @@ class Contact : public ForceElement {
     if (sliding == 0) return {};
     char buf[400];
     std::snprintf(buf, sizeof buf,
-                  "contact '%s': %d of %d points in contact slide (friction at %.4f of its Coulomb limit; a point "
-                  "slides from %.2g): the load along the plane is more than friction holds",
+                  "contact '%s': %d of %d points in contact slide (friction at %.4f of its Coulomb limit mu N; a "
+                  "point counts as sliding from %.2g)",
                   name.c_str(), sliding, touching, max_u, kSliding);
     return buf;
   }

@@ -10,6 +10,7 @@
 #include <cstdio>
 
 #include "elements/friction_law.hpp"
+#include "engine/stages.hpp"
 #include "tests/test_util.hpp"
 
 using namespace offdyn;
@@ -93,7 +94,8 @@ TEST(ContactFriction, InclinedPlaneFrictionAlongXOnly) {
       // to the law's fixed point, which RK4 keeps exactly; after 1 s only
       // round-off is left (1e-15 of g over the regularisation's slope).
       const double v_creep = v_eps * std::atanh(std::abs(gx) / limit);
-      std::printf("mu_x %.2f: creep %.6e m/s (analytic %.6e), a_y %.6f\n", mu_x, -v1.dot(ex), v_creep, gy);
+      std::printf("mu_x %.2f: creep %.6e m/s, error %.2e; y: x error %.2e m, v error %.2e m/s\n", mu_x, v_creep,
+                  v1.dot(ex) + v_creep, (x1 - x0).dot(ey) - 0.5 * gy, v1.dot(ey) - gy);
       EXPECT_NEAR(v1.dot(ex), -v_creep, 1e-12);
       EXPECT_NEAR(test::channel_value(*std::make_unique<System>(*m), "c.friction_utilisation", 1, r.rec.y.back())[0],
                   std::abs(gx) / limit, 1e-9);
@@ -101,7 +103,8 @@ TEST(ContactFriction, InclinedPlaneFrictionAlongXOnly) {
       // Sliding: beyond 0.5 s the speed is > 900 v_eps, tanh = 1 in doubles,
       // so the force is constant and RK4 exact again (round-off 1e-12).
       const double a_x = (v1 - v_half).dot(ex) / 0.5;
-      std::printf("mu_x %.2f: a_x %.9f (analytic %.9f)\n", mu_x, a_x, gx + limit);
+      std::printf("mu_x %.2f: a_x %.9f m/s^2, error %.2e; y: x error %.2e m, v error %.2e m/s\n", mu_x, gx + limit,
+                  a_x - gx - limit, (x1 - x0).dot(ey) - 0.5 * gy, v1.dot(ey) - gy);
       EXPECT_NEAR(a_x, gx + limit, 1e-10);
     }
   }
@@ -160,8 +163,8 @@ TEST(ContactFriction, PushedAtAnAngleAcrossAnEllipticLaw) {
     const Vec3 w = q.slide_dir();
     const double V = q.mu_x * v_eps * std::atanh(0.5) / std::hypot(q.mu_x * w.x(), q.mu_y * w.y());
     const Vec3 v1 = velocity(r.rec.y.back());
-    std::printf("half push: creeps at %.6e m/s at %.4f deg (analytic %.6e at %.4f)\n", v1.norm(),
-                std::atan2(v1.y(), v1.x()) / kDeg, V, std::atan2(w.y(), w.x()) / kDeg);
+    std::printf("half push: creeps at %.6e m/s at %.4f deg, |v - V w| / V = %.2e\n", V, std::atan2(w.y(), w.x()) / kDeg,
+                (v1 - V * w).norm() / V);
     // The creep's fixed point, reached after 1 s at rates above 1000/s (RK4
     // keeps fixed points exactly): round-off of the law near rest, 1e-12 of V.
     EXPECT_NEAR((v1 - V * w).norm(), 0, 1e-9 * V);
@@ -184,8 +187,8 @@ TEST(ContactFriction, IsotropicLawBitForBit) {
   // A box touching at three points, sliding and turning: friction_force and
   // force equal mu N tanh(|v_t|/v_eps) against v_t, in the operations of
   // the law before friction per direction existed, for `friction: 0.3` and
-  // for {"x": 0.3, "y": 0.3}.
-  for (const char* friction : {"0.3", R"({ "x": 0.3, "y": 0.3 })"}) {
+  // for {"x": 0.3, "y": 0.3} and for an expression (0.6/2 is 0.3 in doubles).
+  for (const char* friction : {"0.3", R"({ "x": 0.3, "y": 0.3 })", R"("=0.6/2")"}) {
     auto m = test::compile_ok(std::string(R"({ "gravity": [0, 0, 0],
       "bodies": [ { "name": "box", "type": "rigid", "mass": 10, "shape": { "box": [2, 2, 2] }, "position": [0, 0, 0.999],
                     "orientation": { "euler_zyx_deg": [10, 0.02, -0.03] },
@@ -244,9 +247,9 @@ TEST(ContactFriction, StaticsHoldOnASlopeBelowTheFrictionAngle) {
     const Vec3 d = position(y) - x0;
     const double d_expected = 1e-4 * std::atanh(std::tan(s.theta) / 0.5);
     const Vec3 f(test::channel_value(sys, "c.friction_force", t, y).data());
-    std::printf("static hold (%s): slid %.6e m (analytic %.6e), friction %.9f N (m g sin %.9f), sliding %g\n", friction,
-                -d.dot(s.ex()), d_expected, f.dot(s.ex()), kMass * kG * std::sin(s.theta),
-                test::channel_value(sys, "c.points_sliding", t, y)[0]);
+    std::printf("static hold (%s): slid %.6e m, error %.2e m (across %.1e, normal %.1e); friction error %.2e N\n",
+                friction, d_expected, -d.dot(s.ex()) - d_expected, d.dot(s.ey()), d.dot(s.n()),
+                f.dot(s.ex()) - kMass * kG * std::sin(s.theta));
     // Residual <= 1e-10 of the weight (98 N): 1e-8 N over the sticking
     // spring's tangent mu N (1 - u^2) / 1e-4 = 2.1e5 N/m is 5e-14 m, and
     // over the normal k, 1e-14 m; 1e-12 m leaves round-off room.
@@ -276,4 +279,57 @@ TEST(ContactFriction, StaticsReportSlidingAboveTheFrictionAngle) {
     const char* cause = along_y ? "nothing holds body 'p' moving along" : "contact 'c': 1 of 1 points in contact slide";
     EXPECT_NE(msg.find(cause), std::string::npos) << msg;
   }
+}
+
+TEST(ContactFriction, StaticsNoteAPointSlidingOntoAStop) {
+  // mu = 0.3 < tan 20 deg, but a wall 1 mm down the slope stops the block:
+  // an equilibrium with the friction at its limit (1 mm = 10 stick lengths:
+  // tanh 10 = 1 - 4e-9), the wall taking m g (sin - 0.3 cos) = 5.90 N, and
+  // the stage's notes saying that the contact slides.
+  const Slope s{20 * kDeg};
+  const Vec3 wall = -1e-3 * s.ex();  // a point of the wall, whose normal is uphill
+  auto m = test::compile_ok(block_on(s, "", R"(, "static_friction": true, "friction": 0.3 },
+      { "name": "wall", "type": "contact", "body": "p", "points": [[0, 0, 0]],
+        "surface": { "point": )" + vec(wall) + R"(, "normal": )" + vec(s.ex()) + R"( }, "stiffness": 1e6)",
+                                     R"({ "type": "static", "tolerance": 1e-10 })"));
+  ASSERT_TRUE(m);
+  System sys(*m);
+  std::vector<double> y = sys.initial_state();
+  double t = 0;
+  test::Recorder sink;
+  std::vector<std::string> notes;
+  const std::string msg = offdyn::run_stages(*m, sys, y, t, sink, [&](const Stage&, const StageOutcome& o) {
+    notes = o.statics.notes;
+  });
+  ASSERT_EQ(msg, "");
+  const double wall_force = test::channel_value(sys, "wall.normal_force", t, y)[0];
+  const double expected = kMass * kG * (std::sin(s.theta) - 0.3 * std::cos(s.theta));
+  std::string all;
+  for (const auto& n : notes) all += n + "\n";
+  std::printf("stop: wall %.6f N, error %.2e N; notes:\n%s", expected, wall_force - expected, all.c_str());
+  // The friction short of its limit by 4e-9 of 27.7 N = 1e-7 N, and the residual 1e-8 N.
+  EXPECT_NEAR(wall_force, expected, 3e-7);
+  EXPECT_NE(all.find("contact 'c': 1 of 1 points in contact slide"), std::string::npos) << all;
+  EXPECT_EQ(all.find("contact 'wall'"), std::string::npos) << all;  // no friction there: nothing to say
+}
+
+TEST(ContactFriction, BadFrictionIsReportedWithItsPointer) {
+  auto errors = [](const std::string& friction, const std::string& surface = "") {
+    return test::compile_errors(R"({ "bodies": [ { "name": "p", "type": "point_mass", "mass": 1 } ],
+      "forces": [ { "name": "c", "type": "contact", "body": "p", "points": [[0, 0, 0]],
+                    "surface": { "normal": [0, 0, 1])" + surface + R"( }, "stiffness": 1e6, "friction": )" + friction + " } ] }");
+  };
+  std::string e = errors(R"("slippery")");
+  EXPECT_NE(e.find("/forces/0/friction"), std::string::npos) << e;
+  EXPECT_NE(e.find("{\"x\": mu_x, \"y\": mu_y}"), std::string::npos) << e;
+  e = errors("-0.1");
+  EXPECT_NE(e.find("/forces/0/friction: value out of range"), std::string::npos) << e;
+  e = errors(R"({ "x": -1, "y": 0 })");
+  EXPECT_NE(e.find("/forces/0/friction/x: value out of range"), std::string::npos) << e;
+  e = errors(R"({ "x": 0.1 })");
+  EXPECT_NE(e.find("/forces/0/friction: friction needs 'y'"), std::string::npos) << e;
+  e = errors(R"({ "x": 0.1, "y": 0, "z": 0.2 })");
+  EXPECT_NE(e.find("/forces/0/friction/z: unknown key 'z'"), std::string::npos) << e;
+  e = errors(R"({ "x": 0.1, "y": 0 })", R"(, "x_axis": [0, 0, 2])");
+  EXPECT_NE(e.find("/forces/0/surface/x_axis: x_axis is zero or along the normal"), std::string::npos) << e;
 }

@@ -549,7 +549,7 @@ Eigen::VectorXd loads_with_reactions(System& sys, const std::vector<double>& y, 
 TEST(Jacobians, AllBlocksWithJointsAndDifferencedElements) {
   // System::load_all_jacobians (generalized_alpha's `jacobian: "elements"`):
   // a hinged rigid body pressing on the ground plane at two points (contact
-  // with friction: no analytic derivatives, differenced alone on its body),
+  // with friction, analytic since contact has its Jacobian),
   // a second body on a ball joint to it, a point mass hung from it by a rope
   // over a point of the second body (three bodies in one element) and a
   // spring-damper (analytic), at random states with random multipliers,
@@ -599,7 +599,7 @@ TEST(Jacobians, AllBlocksWithJointsAndDifferencedElements) {
     const double ec = (an.C - Cfd).cwiseAbs().maxCoeff() / an.C.cwiseAbs().maxCoeff();
     std::printf("all blocks seed %u: |K| %.3g error %.2e, |C| %.3g error %.2e\n", seed, an.K.cwiseAbs().maxCoeff(), ek,
                 an.C.cwiseAbs().maxCoeff(), ec);
-    // The contact, the rope and the joints go by LocalDifferences' forward
+    // The rope and the joints go by LocalDifferences' forward
     // differences (steps 1e-8 of the size for translations, 1e-7 for the
     // rest): truncation ~1e-7 of the entries at these unit-size states,
     // round-off ~1e-8; 1e-5 leaves a margin of 100 and is far below what a
