@@ -70,8 +70,9 @@ class Contact : public ForceElement {
     if (mu_x == mu_y) {  // the isotropic law, as it always was
       const double s = w.norm();
       if (s > 1e-15) {
-        P.u = mu > 0 ? std::tanh(s / eps) : 0.0;
-        P.Ft = -mu * N * std::tanh(s / eps) * w / s;
+        const double u = std::tanh(s / eps);
+        P.u = mu > 0 ? u : 0.0;
+        P.Ft = -mu * N * u * w / s;
       }
     } else {
       const Vec3 ex = ks.R * s_ex, ey = ks.R * s_ey;

@@ -333,3 +333,25 @@ TEST(ContactFriction, BadFrictionIsReportedWithItsPointer) {
   e = errors(R"({ "x": 0.1, "y": 0 })", R"(, "x_axis": [0, 0, 2])");
   EXPECT_NE(e.find("/forces/0/surface/x_axis: x_axis is zero or along the normal"), std::string::npos) << e;
 }
+
+TEST(ContactFriction, DefaultAxesOfAWall) {
+  // A wall facing +x: the surface body's x axis is along the normal, so the
+  // plane's x axis is its y axis (projected), and y = normal x x = z.
+  // Sliding down the wall (-z) meets mu_y N, sideways (+y) mu_x N, both
+  // saturated at 1 m/s: tanh(1000), and tanh(200) along z, whose
+  // regularisation speed is v_eps mu_x/mu_y: 1 in doubles.
+  for (const Vec3& v : {Vec3(0, 0, -1), Vec3(0, 1, 0)}) {
+    auto m = test::compile_ok(R"({ "gravity": [0, 0, 0],
+      "bodies": [ { "name": "p", "type": "point_mass", "mass": 1, "position": [-1e-3, 0, 0], "velocity": )" + vec(v) + R"( } ],
+      "forces": [ { "name": "c", "type": "contact", "body": "p", "points": [[0, 0, 0]],
+                    "surface": { "normal": [1, 0, 0] }, "stiffness": 1e5, "friction": { "x": 0.5, "y": 0.1 } } ] })");
+    ASSERT_TRUE(m);
+    System sys(*m);
+    const std::vector<double> y = sys.initial_state();
+    const Vec3 f(test::channel_value(sys, "c.friction_force", 0, y).data());
+    const double N = test::channel_value(sys, "c.normal_force", 0, y)[0];  // 1e5 * 1e-3 = 100 N
+    const double mu = v.z() != 0 ? 0.1 : 0.5;
+    EXPECT_NEAR(N, 100, 1e-9);
+    EXPECT_NEAR((f + mu * N * v).norm(), 0, 1e-12) << f.transpose();
+  }
+}
