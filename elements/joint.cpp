@@ -8,7 +8,7 @@ int RigidJoint::rows() const {
   switch (kind) {
     case Kind::Spherical: return 3;
     case Kind::Revolute: return 5;
-    case Kind::Prismatic: return 5;
+    case Kind::Prismatic: return translation_only ? 2 : 5;
     case Kind::Fixed: return 6;
   }
   return 0;
@@ -29,6 +29,7 @@ void RigidJoint::evaluate(const EvalContext& ctx, ConstraintRow* p) const {
     case Kind::Prismatic:  // slide along z1 only, no relative rotation
       primitive::along(ctx, body1, x1, s1, body2, s2, 0, 0, 0, p);
       primitive::along(ctx, body1, y1, s1, body2, s2, 0, 0, 0, p + 1);
+      if (translation_only) break;
       primitive::perpendicular(ctx, body1, z1, body2, x2, p + 2);
       primitive::perpendicular(ctx, body1, z1, body2, y2, p + 3);
       primitive::perpendicular(ctx, body1, x1, body2, y2, p + 4);
@@ -99,11 +100,35 @@ void build_rigid_joint(const ParamReader& r, ModelBuilder& b, RigidJoint::Kind k
   j->s2 = R2.transpose() * (at - r2);
   j->F1 = R1.transpose() * W;
   j->F2 = R2.transpose() * W;
-  // A point mass has no attitude to lock: it takes spherical joints at its centre only.
-  for (const auto& [key, B, s] : {std::tuple{"body1", &B1, j->s1}, std::tuple{"body2", &B2, j->s2}})
-    if (B->kind == BodyKind::PointMass && (kind != RigidJoint::Kind::Spherical || s.norm() > 1e-12))
-      r.error(key, "a point mass takes only a spherical joint at its own position", "\"" + B->name + "\"",
-              "a rigid body, or a spherical joint at the point mass");
+  // A point mass has no attitude to lock: it takes spherical joints at its
+  // centre, and a prismatic joint as body2 (a point on body1's line).
+  using K = RigidJoint::Kind;
+  if (kind == K::Prismatic && B2.kind == BodyKind::PointMass && B1.kind != BodyKind::PointMass) {
+    const Vec3 off = r2 - at, across = off - off.dot(z) * z;
+    if (across.norm() > 1e-9 * (1 + off.norm()))
+      r.error(r.has("at") ? "at" : "body2", "a point mass on a prismatic joint must lie on the joint's line",
+              std::to_string(across.norm()) + " m from the line through 'at' along the axis", "0 m");
+    j->translation_only = true;  // the joint point moves onto the point mass: the slide is 0 at the start
+    j->s1 = R1.transpose() * (r2 - r1);
+    j->s2.setZero();
+  }
+  for (const auto& [key, B, s] : {std::tuple{"body1", &B1, j->s1}, std::tuple{"body2", &B2, j->s2}}) {
+    if (B->kind != BodyKind::PointMass || j->translation_only) continue;
+    const std::string found = "\"" + B->name + "\" (point_mass)";
+    if (kind == K::Prismatic) {
+      if (std::string(key) == "body1")
+        r.error(key, "a line fixed in a point mass has no direction: make the point mass body2 of the prismatic joint",
+                found, "a rigid or kinematic body1 and the point mass as body2");
+    } else if (kind == K::Revolute)
+      r.error(key, "a point mass on a revolute joint is a spherical joint (it has no attitude to turn): use 'spherical'",
+              found, "a rigid body, or type spherical");
+    else if (kind == K::Fixed)
+      r.error(key, "a point mass has no attitude to fix: a fixed joint on it is a spherical joint, use 'spherical'",
+              found, "a rigid body, or type spherical");
+    else if (s.norm() > 1e-12)
+      r.error(key, "a point mass takes a spherical joint only at its own position", found,
+              "'at' at the point mass, or a rigid body");
+  }
   b.add_constraint(std::move(j));
 }
 

@@ -13,6 +13,9 @@ class RigidJoint : public Constraint {
   Kind kind = Kind::Spherical;
   Vec3 s1 = Vec3::Zero(), s2 = Vec3::Zero();       // joint point, body frames
   Mat3 F1 = Mat3::Identity(), F2 = Mat3::Identity();  // joint frame columns x, y, z, body frames
+  // body2 is a point mass on a prismatic joint: it has no attitude, so only the
+  // two rows across the axis remain (the point stays on body1's line).
+  bool translation_only = false;
 
   int rows() const override;
   void evaluate(const EvalContext& ctx, ConstraintRow* rows) const override;

@@ -1,13 +1,18 @@
-// `rope`: a tension-only rope along a path of points over frictionless
-// sheaves on any bodies. Its stiffness follows the current unstretched
-// length L = length + payout(t), EA/L (seed eq. 9.69); damping acts on the
-// rate of elongation (seed eq. 9.33, as corrected in ERRATA). Segment i is
-// reeved with parts[i] falls. Hauled in to its floor (L <= min_length) the
-// rope stops the run (fault): EA/L would grow without bound.
+// `rope`: a tension-only rope along a path of points on any bodies. Its
+// stiffness follows the current unstretched length L = length + payout(t),
+// EA/L (seed eq. 9.69); damping acts on the rate of elongation (seed eq.
+// 9.33, as corrected in ERRATA). Segment i is reeved with parts[i] falls.
+// Hauled in to its floor (L <= min_length) the rope stops the run (fault):
+// EA/L would grow without bound. An intermediate path point may be a sheave
+// with a radius (the rope is tangent to it and wraps r*theta) and a loss
+// (efficiency, or capstan friction T_high/T_low = exp(mu theta)); the loss
+// raises the tension on the side the rope runs to (rope_path.hpp).
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "elements/elements.hpp"
+#include "elements/rope_path.hpp"
 #include "engine/model_builder.hpp"
 
 namespace offdyn {
@@ -19,22 +24,49 @@ class Rope : public ForceElement {
  public:
   std::vector<PointRef> path;
   std::vector<double> parts;
+  std::vector<rope::Sheave> sheaves;  // one per path point (radius 0, no loss: a frictionless point)
+  bool rounded = false, lossy = false;  // some sheave has a radius / a loss
+  double v_run = 0.01;  // rope speed over a sheave that turns on its loss (tanh)
   double EA = 0, c = 0, length = 0;
   double floor = 0;  // min_length: the run stops when L reaches it
   const Motion* payout = nullptr;
 
+  // The segments' ends A, B (path points, or tangent points on sheaves with a radius) and the wraps.
+  void geometry(const EvalContext& ctx, Vec3* x, Vec3* A, Vec3* B, double* theta) const {
+    const int n = int(path.size());
+    for (int i = 0; i < n; ++i) x[i] = ctx.position(path[i]);
+    if (!rounded) {
+      for (int j = 0; j + 1 < n; ++j) A[j] = x[j], B[j] = x[j + 1];
+      for (int i = 0; i < n; ++i) theta[i] = 0;
+      return;
+    }
+    Vec3 a[kMaxPath];
+    for (int i = 0; i < n; ++i) a[i] = ctx.body(path[i].body).R * sheaves[i].axis;
+    rope::wrap_sheaves(n, x, a, sheaves.data(), A, B, theta);
+  }
+
   void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
     const int n = int(path.size());
-    Vec3 x[kMaxPath], v[kMaxPath], e[kMaxPath];
-    for (int i = 0; i < n; ++i) x[i] = ctx.position(path[i]), v[i] = ctx.velocity(path[i]);
+    Vec3 x[kMaxPath], A[kMaxPath], B[kMaxPath], vA[kMaxPath], vB[kMaxPath], e[kMaxPath];
+    double theta[kMaxPath], s[kMaxPath], sd[kMaxPath];
+    geometry(ctx, x, A, B, theta);
+    for (int j = 0; j + 1 < n; ++j)
+      if (rounded) {  // the tangent points as material points of the sheaves' bodies
+        vA[j] = ctx.velocity_at(path[j].body, A[j]), vB[j] = ctx.velocity_at(path[j + 1].body, B[j]);
+      } else {
+        vA[j] = ctx.velocity(path[j]), vB[j] = ctx.velocity(path[j + 1]);
+      }
     double l = 0, ldot = 0;
-    for (int i = 0; i + 1 < n; ++i) {
-      const Vec3 d = x[i + 1] - x[i];
-      const double s = d.norm();
-      e[i] = s > 1e-12 ? Vec3(d / s) : Vec3::Zero();
-      l += parts[i] * s;
-      ldot += parts[i] * e[i].dot(v[i + 1] - v[i]);
+    for (int j = 0; j + 1 < n; ++j) {
+      const Vec3 d = B[j] - A[j];
+      s[j] = d.norm();
+      e[j] = s[j] > 1e-12 ? Vec3(d / s[j]) : Vec3::Zero();
+      sd[j] = e[j].dot(vB[j] - vA[j]);
+      l += parts[j] * s[j];
+      ldot += parts[j] * sd[j];
     }
+    if (rounded)
+      for (int i = 1; i + 1 < n; ++i) l += sheaves[i].radius * theta[i];
     ScalarSample p;
     if (payout) p = payout->scalar(ctx.t);
     const double L = length + p.value;
@@ -42,33 +74,88 @@ class Rope : public ForceElement {
     double T = 0;
     if (elong > 0 && L > 0) T = std::max(0.0, EA * elong / L + c * elong_rate);
     if (L <= 0 && l > 0) T = 0;  // fully hauled in: fault() stops the run before (min_length > 0)
-    for (int i = 0; i + 1 < n; ++i) {
-      const Vec3 F = parts[i] * T * e[i];  // pulls point i towards i+1 and back
-      loads.force_at(path[i].body, F, x[i], ctx.body(path[i].body).r);
-      loads.force_at(path[i + 1].body, -F, x[i + 1], ctx.body(path[i + 1].body).r);
+    double Ts[kMaxPath];  // tension of each segment
+    for (int j = 0; j + 1 < n; ++j) Ts[j] = T;
+    if (lossy && T > 0) segment_tensions(n, T, l, e, s, sd, theta, Ts);
+    for (int j = 0; j + 1 < n; ++j) {
+      const Vec3 F = parts[j] * Ts[j] * e[j];  // pulls the segment's ends together
+      loads.force_at(path[j].body, F, A[j], ctx.body(path[j].body).r);
+      loads.force_at(path[j + 1].body, -F, B[j], ctx.body(path[j + 1].body).r);
     }
-    const Vec3 F_last = -parts[n - 2] * T * e[n - 2];
+    const Vec3 F_last = -parts[n - 2] * Ts[n - 2] * e[n - 2];
     out[0] = F_last.x(), out[1] = F_last.y(), out[2] = F_last.z();
     out[3] = T;
     out[4] = elong;
     out[5] = l;
     out[6] = L;
     out[7] = L > 0 ? EA / L : 0;
+    for (int j = 0; j + 1 < n; ++j) out[8 + j] = Ts[j];
+  }
+  // Tensions of lossy sheaves: the ratios over each sheave (rope_path.hpp),
+  // scaled so that their mean over the rope's length, weighted by each
+  // segment's share of l (arcs halved between the segments at a sheave), is
+  // the elastic tension T (the elongation law; see docs/scene-format.md).
+  void segment_tensions(int n, double T, double l, const Vec3* e, const double* s, const double* sd,
+                        const double* theta, double* Ts) const {
+    double g[kMaxPath];
+    g[n - 2] = 1;
+    double run = 0;  // speed of the rope over sheave i towards the first path point
+    for (int i = n - 2; i >= 1; --i) {
+      run -= parts[i] * sd[i];
+      const rope::Sheave& sh = sheaves[i];
+      const double wrap = sh.radius > 0 ? theta[i] : std::acos(std::clamp(e[i - 1].dot(e[i]), -1.0, 1.0));
+      const double psi = sh.log_ratio + sh.mu * std::max(0.0, wrap);
+      g[i - 1] = g[i] * std::exp(psi * std::tanh(run / v_run));
+    }
+    double mean = 0;
+    for (int j = 0; j + 1 < n; ++j) {
+      double w = parts[j] * s[j];
+      if (j > 0) w += 0.5 * sheaves[j].radius * theta[j];
+      if (j + 2 < n) w += 0.5 * sheaves[j + 1].radius * theta[j + 1];
+      mean += w * g[j];
+    }
+    mean /= l;
+    for (int j = 0; j + 1 < n; ++j) Ts[j] = T * g[j] / mean;
+  }
+  // l in the initial geometry (the default length of a rope over sheaves with a radius).
+  double initial_length(const ModelBuilder& bld) const {
+    const int n = int(path.size());
+    Vec3 x[kMaxPath], a[kMaxPath], A[kMaxPath], B[kMaxPath];
+    double theta[kMaxPath], l = 0;
+    for (int i = 0; i < n; ++i)
+      x[i] = bld.initial_position(path[i]), a[i] = bld.initial_rotation(path[i].body) * sheaves[i].axis;
+    rope::wrap_sheaves(n, x, a, sheaves.data(), A, B, theta);
+    for (int j = 0; j + 1 < n; ++j) l += parts[j] * (B[j] - A[j]).norm();
+    for (int i = 1; i + 1 < n; ++i) l += sheaves[i].radius * theta[i];
+    return l;
+  }
+  double path_length(const EvalContext& ctx) const {
+    double l = 0;
+    if (!rounded) {
+      for (std::size_t i = 0; i + 1 < path.size(); ++i)
+        l += parts[i] * (ctx.position(path[i + 1]) - ctx.position(path[i])).norm();
+      return l;
+    }
+    Vec3 x[kMaxPath], A[kMaxPath], B[kMaxPath];
+    double theta[kMaxPath];
+    geometry(ctx, x, A, B, theta);
+    for (std::size_t j = 0; j + 1 < path.size(); ++j) l += parts[j] * (B[j] - A[j]).norm();
+    for (std::size_t i = 1; i + 1 < path.size(); ++i) l += sheaves[i].radius * theta[i];
+    return l;
   }
   int switch_count() const override { return 1; }
   void switches(const EvalContext& ctx, double* g) const override {  // taut / slack
-    double l = 0;
-    for (std::size_t i = 0; i + 1 < path.size(); ++i)
-      l += parts[i] * (ctx.position(path[i + 1]) - ctx.position(path[i])).norm();
-    g[0] = l - (length + (payout ? payout->scalar(ctx.t).value : 0.0));
+    g[0] = path_length(ctx) - (length + (payout ? payout->scalar(ctx.t).value : 0.0));
   }
   std::vector<ChannelSpec> channels() const override {
     return {{"force", 3, "N", "force of the rope on its last path point, world"},
-            {"tension", 1, "N", "rope tension (>= 0), equal in every fall"},
+            {"tension", 1, "N", "rope tension (>= 0) of the elongation law; equal in every fall over lossless sheaves, their length-weighted mean otherwise"},
             {"extension", 1, "m", "elongation l - L"},
             {"length", 1, "m", "stretched length l along the path, all falls"},
             {"unstretched_length", 1, "m", "L = length + payout(t)"},
-            {"stiffness", 1, "N/m", "current EA/L"}};
+            {"stiffness", 1, "N/m", "current EA/L"},
+            {"segment_tension", int(std::max<std::size_t>(path.size(), 2) - 1), "N",
+             "tension of each path segment, first to last (differs over lossy sheaves)"}};
   }
   // Each segment with all the rope's stiffness EA/L, times parts^2 (n falls
   // in series with the load). The start-up advice: at L(0) = length + payout(0).
@@ -100,17 +187,66 @@ class Rope : public ForceElement {
   }
 };
 
+const std::vector<ParamSpec>& sheave_params() {
+  static const std::vector<ParamSpec> p = {
+      param("point", PType::Point, "the sheave's centre").req(),
+      param("radius", PType::Number, "sheave radius: the rope is tangent to it and wraps r theta").u("m").ge(0).def(0.0),
+      param("efficiency", PType::Number, "T_low/T_high over the sheave while the rope runs").gt(0).le(1),
+      param("friction", PType::Number, "capstan friction: T_high/T_low = exp(mu theta)").ge(0),
+      param("axis", PType::Vec3, "sheave axis, sheave body frame; the rope runs counterclockwise about it; "
+                                 "default: incoming x outgoing segment at the start")};
+  return p;
+}
+
+// One path entry: a point, or a sheave {"point", "radius", "efficiency" | "friction", "axis"}.
+std::optional<PointRef> path_entry(const ParamReader& r, ModelBuilder& bld, std::size_t i, bool end,
+                                   rope::Sheave& sh, bool& axis_given) {
+  const json& v = r.raw("path")[i];
+  const std::string ptr = r.ptr("path") + "/" + std::to_string(i);
+  if (!(v.is_object() && !v.contains("body"))) {  // a plain point: check its syntax as the reader would
+    const std::string key = std::to_string(i);
+    const std::vector<ParamSpec> spec = {param(key, PType::Point, "path point")};
+    ParamReader w(json{{key, v}}, r.ptr("path"), spec, bld.parameters(), bld.diag(), "path");
+    return w.valid() ? bld.point(v, ptr) : std::nullopt;
+  }
+  ParamReader s(v, ptr, sheave_params(), bld.parameters(), bld.diag(), "sheave");
+  if (!s.valid()) return std::nullopt;
+  auto p = bld.point(s, "point");
+  sh.radius = s.number("radius");
+  if (s.has("efficiency")) sh.log_ratio = -std::log(s.number("efficiency"));
+  if (s.has("friction")) sh.mu = s.number("friction");
+  if (s.has("efficiency") && s.has("friction"))
+    s.error("friction", "a sheave's loss is an efficiency or a friction coefficient, not both", "both", "one of them");
+  axis_given = s.has("axis");
+  if (axis_given) {
+    const Vec3 a = s.vec3("axis");
+    if (a.norm() < 1e-12) s.error("axis", "axis has zero length", "[0, 0, 0]", "a non-zero direction");
+    else sh.axis = a.normalized();
+  }
+  if (end && (sh.radius > 0 || sh.lossy()))
+    s.error("", "the rope's ends are not sheaves: a radius or a loss needs an intermediate path point",
+            short_dump(v), "a point, or a sheave between two others");
+  return p;
+}
+
 void build(const ParamReader& r, ModelBuilder& bld) {
   auto e = new_element<Rope>(r);
   const json& path = r.raw("path");
-  if (!path.is_array() || path.size() < 2) return;  // reported by the reader
+  if (!path.is_array() || path.size() < 2) {
+    r.error("path", "a rope needs a path of at least 2 points", short_dump(path), "an array of 2 or more points");
+    return;
+  }
   if (path.size() > kMaxPath) {
     r.error("path", "too many path points", std::to_string(path.size()), "at most " + std::to_string(kMaxPath));
     return;
   }
   bool ok = true;
+  std::vector<bool> axis_given(path.size(), false);
+  e->sheaves.resize(path.size());
   for (std::size_t i = 0; i < path.size(); ++i) {
-    auto p = bld.point(path[i], r.ptr("path") + "/" + std::to_string(i));
+    bool given = false;
+    auto p = path_entry(r, bld, i, i == 0 || i + 1 == path.size(), e->sheaves[i], given);
+    axis_given[i] = given;
     ok = ok && p.has_value();
     if (p) e->path.push_back(*p);
   }
@@ -122,13 +258,37 @@ void build(const ParamReader& r, ModelBuilder& bld) {
             std::to_string(nseg) + " values");
     return;
   }
+  for (std::size_t i = 1; i + 1 < path.size(); ++i) {
+    rope::Sheave& sh = e->sheaves[i];
+    if (!(sh.radius > 0) && !sh.lossy()) continue;
+    e->rounded = e->rounded || sh.radius > 0;
+    e->lossy = e->lossy || sh.lossy();
+    const std::string ptr = r.ptr("path") + "/" + std::to_string(i);
+    if (e->parts[i - 1] != 1 || e->parts[i] != 1)
+      bld.diag().error(ptr, "a sheave with a radius or a loss takes single falls on both sides: reeve the falls "
+                            "through the path, one point per sheave", "parts " + std::to_string(e->parts[i - 1]) +
+                            " and " + std::to_string(e->parts[i]), "1 and 1");
+    if (sh.radius > 0 && !axis_given[i]) {  // the sense of the initial turn
+      const Vec3 x0 = bld.initial_position(e->path[i - 1]), x1 = bld.initial_position(e->path[i]),
+                 x2 = bld.initial_position(e->path[i + 1]);
+      const Vec3 a = (x1 - x0).cross(x2 - x1);
+      if (a.norm() <= 1e-6 * (x1 - x0).norm() * (x2 - x1).norm())
+        bld.diag().error(ptr, "the rope runs straight on or turns straight back at this sheave: give its 'axis'",
+                         "", "an axis (the rope runs counterclockwise about it)");
+      else
+        sh.axis = bld.initial_rotation(e->path[i].body).transpose() * a.normalized();
+    }
+  }
+  e->v_run = r.number("run_velocity");
   e->EA = r.number("EA");
   e->c = r.number("damping");
   if (r.has("length")) {
     e->length = r.number("length");
-  } else {  // default: taut but unstretched in the initial geometry
+  } else if (!e->rounded) {  // default: taut but unstretched in the initial geometry
     for (std::size_t i = 0; i < nseg; ++i)
       e->length += e->parts[i] * (bld.initial_position(e->path[i + 1]) - bld.initial_position(e->path[i])).norm();
+  } else {
+    e->length = e->initial_length(bld);
   }
   if (!(e->length > 0))
     r.error(r.has("length") ? "length" : "path",
@@ -148,15 +308,20 @@ void register_rope(Registry& reg) {
   TypeInfo t;
   t.name = "rope";
   t.category = Category::Force;
-  t.summary = "tension-only rope over frictionless sheaves; stiffness EA/L from the current unstretched length";
-  t.params = {param("path", PType::PointList, "points the rope runs through, first to last").req(),
+  t.summary = "tension-only rope over sheaves (points, or with a radius and a loss); stiffness EA/L from the current "
+              "unstretched length";
+  t.params = {param("path", PType::Any, "points the rope runs through, first (the winch) to last (the dead end); "
+                    "an intermediate one may be a sheave {\"point\", \"radius\", \"efficiency\" or \"friction\", "
+                    "\"axis\"} (scene-format.md)").req(),
               param("EA", PType::Number, "axial stiffness E*A").u("N").gt(0).req(),
               param("damping", PType::Number, "damping on the elongation rate").u("N s/m").ge(0).def(0.0),
               param("length", PType::Number, "unstretched length at payout 0; default: initial path length").u("m").gt(0),
               param("payout", PType::MotionName, "scalar motion added to length (m; negative hauls in)"),
               param("min_length", PType::Number, "floor of the unstretched length: the run stops (exit 3) when "
                     "length + payout reaches it; default length / 1000").u("m").gt(0),
-              param("parts", PType::Numbers, "falls per path segment (reeving); default 1 each").ge(1)};
+              param("parts", PType::Numbers, "falls per path segment (reeving); default 1 each").ge(1),
+              param("run_velocity", PType::Number, "rope speed over a lossy sheave at which its loss reaches "
+                    "tanh(1) = 76 % (smooth change of the running direction)").u("m/s").gt(0).def(0.01)};
   t.outputs = Rope().channels();
   t.build = build;
   reg.add(std::move(t));
