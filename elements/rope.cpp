@@ -210,8 +210,8 @@ std::optional<PointRef> path_entry(const ParamReader& r, ModelBuilder& bld, std:
     return w.valid() ? bld.point(v, ptr) : std::nullopt;
   }
   ParamReader s(v, ptr, sheave_params(), bld.parameters(), bld.diag(), "sheave");
+  auto p = bld.point(s, "point");  // a dangling name is reported besides a bad key
   if (!s.valid()) return std::nullopt;
-  auto p = bld.point(s, "point");
   sh.radius = s.number("radius");
   if (s.has("efficiency")) sh.log_ratio = -std::log(s.number("efficiency"));
   if (s.has("friction")) sh.mu = s.number("friction");

@@ -227,12 +227,13 @@ TEST(Sheave, ErrorsNameTheEntry) {
       { "name": "b", "type": "rope", "EA": 1, "path": [[-10, 0, 0], { "point": [0, 0, 0], "efficiency": 0.9, "friction": 0.1 }, "load"] },
       { "name": "c", "type": "rope", "EA": 1, "parts": [1, 2], "path": [[-10, 0, 0], { "point": [0, 0, 0], "radius": 0.2 }, "load"] },
       { "name": "d", "type": "rope", "EA": 1, "path": [[0, 0, 5], { "point": [0, 0, 0], "radius": 0.2 }, "load"] },
-      { "name": "e", "type": "rope", "EA": 1, "path": [[0, 0, 5], { "point": [0, 0, 0], "radiu": 0.2 }, 42] } ] })");
+      { "name": "e", "type": "rope", "EA": 1, "path": [[0, 0, 5], { "point": "lod", "radiu": 0.2 }, 42] } ] })");
   EXPECT_NE(e.find("/forces/0/path/0: the rope's ends are not sheaves"), std::string::npos) << e;
   EXPECT_NE(e.find("/forces/1/path/1/friction: a sheave's loss is an efficiency or a friction"), std::string::npos) << e;
   EXPECT_NE(e.find("/forces/2/path/1: a sheave with a radius or a loss takes single falls"), std::string::npos) << e;
   EXPECT_NE(e.find("/forces/3/path/1: the rope runs straight on or turns straight back"), std::string::npos) << e;
   EXPECT_NE(e.find("/forces/4/path/1/radiu"), std::string::npos) << e;
+  EXPECT_NE(e.find("/forces/4/path/1/point: no body named 'lod'"), std::string::npos) << e;  // besides the bad key
   EXPECT_NE(e.find("/forces/4/path/2"), std::string::npos) << e;
 }
 
