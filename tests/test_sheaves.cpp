@@ -178,7 +178,7 @@ TEST(Sheave, FourFallReevingGivesTheReevingEfficiency) {
   EXPECT_NEAR(W, T[1] + T[2] + T[3] + T[4], 1e-14 * W);
   EXPECT_NEAR(p.load("block").force.x(), 0, 1e-14 * W);  // plumb falls
   EXPECT_NEAR(T[0], W * (1 - eta) / (eta * (1 - std::pow(eta, 4))), 1e-14 * W);
-  for (int k = 1; k < 5; ++k) EXPECT_NEAR(T[k - 1] / T[k], 1 / eta, 1e-12);
+  for (int k = 1; k < 5; ++k) EXPECT_NEAR(T[k - 1] / T[k], 1 / eta, 1e-14);
   const double Tbar = 1e9 * (l0 - 61.2) / 61.2;  // mean over the length: lead 15, falls 10, arcs pi r
   EXPECT_NEAR(p.ch("hoist.tension")[0], Tbar, 1e-12 * Tbar);
   p.set_velocity("block", {0, 0, -0.2});  // lowering
@@ -216,7 +216,7 @@ TEST(Sheave, LiftingAtConstantSpeedNeedsTheLinePullOverEta) {
   const auto T = test::channel_value(sys, "r.segment_tension", 2, y);
   EXPECT_NEAR(y[5], 0.2 * (1 + 9810 / 1e8 / (1 - 0.2 * 1e5 / 1e8)), 1e-11);  // v_z of the load
   EXPECT_NEAR(T[1], 1000 * 9.81, 1e-9 * 9810);
-  EXPECT_NEAR(T[0] / T[1], 1 / 0.97, 1e-12);
+  EXPECT_NEAR(T[0] / T[1], 1 / 0.97, 1e-14);
 }
 
 TEST(Sheave, ErrorsNameTheEntry) {
@@ -331,4 +331,39 @@ TEST(PointMassPrismatic, OtherJointsOnAPointMassAreRefusedWithTheReason) {
   EXPECT_NE(e.find("/joints/1/body2: a point mass has no attitude to fix"), std::string::npos) << e;
   EXPECT_NE(e.find("/joints/2/body1: a line fixed in a point mass has no direction"), std::string::npos) << e;
   EXPECT_NE(e.find("/joints/3/at: a point mass on a prismatic joint must lie on the joint's line"), std::string::npos) << e;
+}
+
+// The seed's absorber sheave: a point-mass sheave (efficiency 0.95) on a
+// horizontal prismatic joint, held by a spring of k = 1e5 N/m along the
+// axis; the rope runs in horizontally from the winch and down to a 1 t load.
+// At rest the rope carries m g on both sides (no loss without motion), so
+// the spring takes m g: offset -m g/k = -98.1 mm; the joint holds the
+// sheave up with m g, and the load hangs below it. Static stage to 1e-10 of
+// the weight (1e-6 N): 1e-11 m on the spring; the load's x follows the
+// sheave to the rope's angle, 1e-6 N over T/l = 2e3 N/m: 1e-9 m.
+TEST(PointMassPrismatic, AbsorberSheaveSlidingOnItsJoint) {
+  auto m = test::compile_ok(R"JSON({ "gravity": [0, 0, -9.81],
+    "bodies": [ { "name": "sheave", "type": "point_mass", "mass": 10, "position": [0, 0, 0] },
+                { "name": "load", "type": "point_mass", "mass": 1000, "position": [0, 0, -5] } ],
+    "joints": [ { "name": "slide", "type": "prismatic", "body1": "ground", "body2": "sheave", "axis": [1, 0, 0] } ],
+    "forces": [ { "name": "absorber", "type": "spring_damper", "from": [5, 0, 0], "to": "sheave",
+                  "stiffness": 1e5, "free_length": 5 },
+                { "name": "hoist", "type": "rope", "EA": 1e8,
+                  "path": [[-10, 0, 0], { "point": "sheave", "efficiency": 0.95 }, "load"] } ],
+    "analysis": [ { "type": "static", "tolerance": 1e-10 } ] })JSON");
+  ASSERT_TRUE(m);
+  System sys(*m);
+  std::vector<double> y = sys.initial_state();
+  const StaticResult r = test::solve_static(*m, sys, y);
+  ASSERT_TRUE(r.ok) << r.message;
+  const double W = 1000 * g;
+  EXPECT_NEAR(y[0], -W / 1e5, 1e-11);                 // sheave x
+  EXPECT_NEAR(y[2], 0, 1e-12);                        // on the joint's line
+  EXPECT_NEAR(y[6], y[0], 1e-9);                      // the load plumb below it
+  const auto T = test::channel_value(sys, "hoist.segment_tension", 0, y);
+  EXPECT_NEAR(T[0], W, 1e-6);
+  EXPECT_NEAR(T[1], W, 1e-6);
+  const auto R = test::channel_value(sys, "slide.reaction", 0, y);
+  EXPECT_NEAR(R[2], W + 10 * g, 1e-6);  // the rope's pull down on the sheave and its weight
+  EXPECT_NEAR(R[0], 0, 1e-9);           // nothing along the free axis
 }
