@@ -51,7 +51,7 @@ class Rope : public ForceElement {
     double theta[kMaxPath], s[kMaxPath], sd[kMaxPath];
     geometry(ctx, x, A, B, theta);
     for (int j = 0; j + 1 < n; ++j)
-      if (rounded) {  // the tangent points as material points of the sheaves' bodies
+      if (rounded) {  // the tangent points as material points (the run speeds; l' by rounded_rate)
         vA[j] = ctx.velocity_at(path[j].body, A[j]), vB[j] = ctx.velocity_at(path[j + 1].body, B[j]);
       } else {
         vA[j] = ctx.velocity(path[j]), vB[j] = ctx.velocity(path[j + 1]);
@@ -65,8 +65,10 @@ class Rope : public ForceElement {
       l += parts[j] * s[j];
       ldot += parts[j] * sd[j];
     }
-    if (rounded)
+    if (rounded) {
       for (int i = 1; i + 1 < n; ++i) l += sheaves[i].radius * theta[i];
+      ldot = rounded_rate(ctx, x);
+    }
     ScalarSample p;
     if (payout) p = payout->scalar(ctx.t);
     const double L = length + p.value;
@@ -116,6 +118,40 @@ class Rope : public ForceElement {
     }
     mean /= l;
     for (int j = 0; j + 1 < n; ++j) Ts[j] = T * g[j] / mean;
+  }
+  // l' over rounded sheaves: with a fleet angle the tangent point sits at the
+  // sheave's edge in projection, where l is not stationary in it, so the
+  // material-point rate of the segments misses r phi' (1 - cos f). Central
+  // differences of l along the motion instead (centres moving with their
+  // bodies, axes turning with them), over a displacement 1e-5 of the
+  // smallest radius: error ~1e-10 of the speeds (truncation and rounding).
+  double rounded_rate(const EvalContext& ctx, const Vec3* x) const {
+    const int n = int(path.size());
+    Vec3 v[kMaxPath], a[kMaxPath], w[kMaxPath];
+    double vmax = 0, rmin = 1e300;
+    for (int i = 0; i < n; ++i) {
+      const BodyKin& k = ctx.body(path[i].body);
+      v[i] = ctx.velocity(path[i]), a[i] = k.R * sheaves[i].axis, w[i] = k.w.cross(a[i]);
+      if (sheaves[i].radius > 0) {
+        rmin = std::min(rmin, sheaves[i].radius);
+        vmax = std::max(vmax, w[i].norm() * sheaves[i].radius);
+      }
+      vmax = std::max(vmax, v[i].norm());
+    }
+    if (!(vmax > 0)) return 0;
+    const double h = 1e-5 * rmin / vmax;
+    double l[2];
+    for (int side = 0; side < 2; ++side) {
+      const double dt = side ? -h : h;
+      Vec3 xs[kMaxPath], as[kMaxPath], A[kMaxPath], B[kMaxPath];
+      double theta[kMaxPath];
+      for (int i = 0; i < n; ++i) xs[i] = x[i] + dt * v[i], as[i] = a[i] + dt * w[i];
+      rope::wrap_sheaves(n, xs, as, sheaves.data(), A, B, theta);
+      l[side] = 0;
+      for (int j = 0; j + 1 < n; ++j) l[side] += parts[j] * (B[j] - A[j]).norm();
+      for (int i = 1; i + 1 < n; ++i) l[side] += sheaves[i].radius * theta[i];
+    }
+    return (l[0] - l[1]) / (2 * h);
   }
   // l in the initial geometry (the default length of a rope over sheaves with a radius).
   double initial_length(const ModelBuilder& bld) const {

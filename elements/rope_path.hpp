@@ -11,9 +11,10 @@
 // other; a Gauss-Seidel sweep over the sheaves converges by a factor of about
 // r/d per sweep (d the segment length). The wrap theta_i is the angle from
 // the incoming to the outgoing tangent point about a, in (-90, 270] degrees,
-// and the rope's length adds r_i theta_i. The length l is stationary in the
-// tangent points (they minimise it), so l' follows from the segments alone
-// with the tangent points as material points of the sheave bodies.
+// and the rope's length adds r_i theta_i. In the sheave's plane l is
+// stationary in the tangent points; with a fleet angle it is not (the
+// tangent point is held at the sheave's edge in projection), so the element
+// takes l' (for its damping) from central differences of l along the motion.
 //
 // Losses. Over sheave i the ratio of the tension before it (towards the first
 // path point) to the one after is exp(psi_i sigma(u_i)), psi_i = -ln(eta) for

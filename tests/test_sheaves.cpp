@@ -367,3 +367,42 @@ TEST(PointMassPrismatic, AbsorberSheaveSlidingOnItsJoint) {
   EXPECT_NEAR(R[2], W + 10 * g, 1e-6);  // the rope's pull down on the sheave and its weight
   EXPECT_NEAR(R[0], 0, 1e-9);           // nothing along the free axis
 }
+
+// The rate of the rope's length l' that the damping acts on, against central
+// differences of the length channel along the motion: two rounded sheaves
+// on moving, spinning bodies and a moving load, in the sheaves' plane and
+// with fleet angles of about 2 degrees (where l is not stationary in the
+// tangent points, so the material-point rate would miss r phi' (1 - cos f):
+// 1e-3 m/s here, tried). The element differences l itself over 1e-5 of the
+// smallest radius: rounding 1e-16 l/h = 5e-10 m/s, the test's differences
+// (h = 1e-5 s) 2e-10 m/s, truncation below both: tolerance 1e-8 m/s.
+namespace {
+double rate_error(const std::string& s1_pos, const std::string& load_pos) {
+  const std::string rope = R"JSON("EA": 1e7, "length": 20,
+      "path": [[-10, 0, 0.3], { "point": "s1", "radius": 0.5 }, { "point": "s2", "radius": 0.4 }, "load"])JSON";
+  auto m = test::compile_ok(R"JSON({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "s1", "type": "rigid", "mass": 1, "inertia": [1, 1, 1], "position": )JSON" + s1_pos + R"JSON(,
+                  "velocity": [0.1, 0, 0.3], "angular_velocity": [0, 2, 0] },
+                { "name": "s2", "type": "rigid", "mass": 1, "inertia": [1, 1, 1], "position": [3, 0, -4],
+                  "velocity": [0, 0, 0.2], "angular_velocity": [0, -1, 0] },
+                { "name": "load", "type": "point_mass", "mass": 1, "position": )JSON" + load_pos + R"JSON(, "velocity": [0.2, 0, -0.1] } ],
+    "forces": [ { "name": "a", "type": "rope", )JSON" + rope + R"JSON( },
+                { "name": "b", "type": "rope", "damping": 1e3, )JSON" + rope + R"JSON( } ] })JSON");
+  if (!m) return 1e9;
+  System sys(*m);
+  std::vector<double> y = sys.initial_state(), yd(y.size());
+  sys.rhs(0, y.data(), yd.data());
+  const double ldot = (test::channel_value(sys, "b.tension", 0, y)[0] - test::channel_value(sys, "a.tension", 0, y)[0]) / 1e3;
+  const double h = 1e-5;
+  std::vector<double> yp = y, ym = y;
+  for (std::size_t i = 0; i < y.size(); ++i) yp[i] += h * yd[i], ym[i] -= h * yd[i];
+  const double fd = (test::channel_value(sys, "a.length", 0, yp)[0] - test::channel_value(sys, "a.length", 0, ym)[0]) / (2 * h);
+  EXPECT_GT(std::abs(fd), 0.1);  // the motion does change the length
+  return std::abs(ldot - fd);
+}
+}  // namespace
+
+TEST(Sheave, RateOfLengthFollowsTheGeometry) {
+  EXPECT_LT(rate_error("[0, 0, 0]", "[4, 0, -9]"), 1e-8);
+  EXPECT_LT(rate_error("[0, 0.3, 0]", "[4, 0.6, -9]"), 1e-8);  // fleet angles
+}
