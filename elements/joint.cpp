@@ -73,6 +73,7 @@ void build_rigid_joint(const ParamReader& r, ModelBuilder& b, RigidJoint::Kind k
   j->kind = kind;
   j->body1 = b.body(r.str("body1"), r.ptr("body1"));
   j->body2 = b.body(r.str("body2"), r.ptr("body2"));
+  if (b.failed(r.str("body1")) || b.failed(r.str("body2"))) return;  // that body's own error says why
   if (j->body1 == j->body2) {
     r.error("body2", "a joint needs two different bodies", "\"" + r.str("body2") + "\"", "another body");
     return;

@@ -129,7 +129,8 @@ bool apply_case(const json& scene, const std::string& name, json& out, Diagnosti
     if (patched) patch_by_name(items, by_name[section], case_ptr + "/" + section, section, params, diag);
     json resolved = json::array();
     for (std::size_t i = 0; i < items.size(); ++i) {
-      const std::string ptr = "/" + std::string(section) + "/" + std::to_string(i);
+      std::string ptr = "/";
+      ptr.append(section).append("/").append(std::to_string(i));  // (not a + chain: GCC 12 warns falsely on it)
       if (items[i].written.front() != ptr || !items[i].note.empty())
         origins.push_back({ptr, items[i].written, items[i].shown, items[i].note, item_name(items[i].item),
                            items[i].template_name});

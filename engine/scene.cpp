@@ -24,11 +24,11 @@ const std::vector<ParamSpec>& analysis_fields() {
       param("jacobian", PType::Choice, "static: Newton matrix from analytic element Jacobians where elements "
             "provide them (finite differences of the rest), or all by finite differences").one_of({"analytic", "fd"})
           .def("analytic"),
-      param("release", PType::StringList, "joints and drivers switched off from this stage on (their "
+      param("release", PType::StringList, "joints, drivers and locks (JOINT.lock) switched off from this stage on (their "
             "reactions are zero)"),
       param("engage", PType::StringList, "joints and drivers switched back on at this stage; a static "
             "stage closes them over its load steps (the seed's J-lay procedure), a dynamic stage needs "
-            "them closed")};
+            "them closed; a lock (JOINT.lock) holds its joint where it is when engaged")};
   return f;
 }
 
@@ -297,7 +297,7 @@ std::vector<int> constraint_indices(const Model& model, const ModelBuilder& b, c
     if (b.failed(name)) continue;  // its own entry's error was reported
     const std::string g = did_you_mean(name, names);
     diag.error(ptr + "/" + key + "/" + std::to_string(i), "no joint or driver named '" + name + "'",
-               "\"" + name + "\"", g.empty() ? "the name of a joint, a driver or a line end (NAME.end_first)"
+               "\"" + name + "\"", g.empty() ? "the name of a joint, a driver, a lock (JOINT.lock) or a line end (NAME.end_first)"
                                               : "did you mean '" + g + "'?");
   }
   return out;
@@ -440,7 +440,11 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
     for (std::size_t i = 0; i < chans.size(); ++i) {
       if (!chans[i].is_string()) continue;
       const std::string name = chans[i].get<std::string>();
-      if (std::find(known.begin(), known.end(), name) == known.end() && !b.failed(name)) {
+      // A channel of an item that failed to build is a consequence, not a cause (a typo
+      // in a channel of an item that was built is still one).
+      const bool lost = b.failed(name) && std::none_of(model->channels.begin(), model->channels.end(),
+          [&](const Channel& c) { return name.compare(0, c.object.size() + 1, c.object + ".") == 0; });
+      if (std::find(known.begin(), known.end(), name) == known.end() && !lost) {
         const std::string g = did_you_mean(name, known);
         diag.error("/output/channels/" + std::to_string(i), "no channel named '" + name + "'",
                    "\"" + name + "\"", g.empty() ? "a channel listed by offdyn validate --channels"

@@ -188,17 +188,19 @@ TEST(OneErrorPerCause, ABrokenElementDoesNotAlsoBreakWhatRefersToIt) {
   const std::string text = R"({
   "bodies": [ { "name": "deck", "type": "kinematic" },
               { "name": "hook", "type": "point_mass", "mass": 10 },
-              { "name": "boom", "type": "rigid", "mas": 10, "inertia": [1, 1, 1] } ],
+              { "name": "boom", "type": "rigidd", "mass": 10, "inertia": [1, 1, 1] } ],
   "joints": [ { "name": "foot", "type": "spherical", "body1": "ground", "body2": "boom" } ],
-  "forces": [ { "name": "hoist", "type": "rope", "path": ["deck", "hook"], "EA": -1, "length": 1 } ],
+  "forces": [ { "name": "hoist", "type": "rope", "path": ["deck", "hok"], "EA": 1e6, "length": 1 } ],
   "output": { "channels": ["hoist.tension", "boom.position", "hook.positon"] }
 })";
   const std::string e = errors_of(text, "");
-  EXPECT_NE(e.find("/forces/0/EA"), std::string::npos) << e;
-  EXPECT_NE(e.find("/bodies/2"), std::string::npos) << e;
-  EXPECT_EQ(e.find("hoist.tension"), std::string::npos) << e;  // a consequence of the bad rope
-  EXPECT_EQ(e.find("boom.position"), std::string::npos) << e;  // a consequence of the bad body
+  EXPECT_NE(e.find("/forces/0/path"), std::string::npos) << e;      // the rope's cause
+  EXPECT_NE(e.find("/bodies/2/type"), std::string::npos) << e;      // the boom's cause
+  EXPECT_EQ(e.find("'hoist.tension'"), std::string::npos) << e;     // consequences of the bad rope
+  EXPECT_EQ(e.find("'boom.position'"), std::string::npos) << e;     // and of the bad body:
+  EXPECT_EQ(e.find("/joints/0"), std::string::npos) << e;           // the joint on it too
   EXPECT_NE(e.find("did you mean 'hook.position'?"), std::string::npos) << e;  // a cause of its own
+  EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 3) << e;
 }
 
 TEST(Channels, APointMassHasNoAttitude) {
