@@ -93,7 +93,7 @@ void list_channels(const Model& model, std::ostream& out) {
       if (ch.object != obj) continue;
       std::string q = ch.name.substr(obj.size() + 1), unit = "[" + ch.unit + "]";
       out << "  " << q << std::string(width + 1 - q.size(), ' ') << unit << std::string(unit.size() < 9 ? 9 - unit.size() : 1, ' ')
-          << (ch.size == 3 ? "x y z  " : "       ") << ch.doc << '\n';
+          << (ch.vector() ? "x y z  " : ch.size > 1 ? "[" + std::to_string(ch.size) + "]" + std::string(ch.size < 10 ? 4 : 3, ' ') : "       ") << ch.doc << '\n';
     }
   }
 }

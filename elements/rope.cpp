@@ -191,7 +191,7 @@ class Rope : public ForceElement {
             {"unstretched_length", 1, "m", "L = length + payout(t)"},
             {"stiffness", 1, "N/m", "current EA/L"},
             {"segment_tension", int(std::max<std::size_t>(path.size(), 2) - 1), "N",
-             "tension of each path segment, first to last (differs over lossy sheaves)"}};
+             "tension of each path segment, first to last (differs over lossy sheaves)", false, true}};
   }
   // Each segment with all the rope's stiffness EA/L, times parts^2 (n falls
   // in series with the load). The start-up advice: at L(0) = length + payout(0).

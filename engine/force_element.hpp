@@ -18,6 +18,7 @@ struct ChannelSpec {
   std::string unit;
   std::string doc;
   bool along = false;  // one value per entry of range_abscissa() (goes into ranges.csv)
+  bool indexed = false;  // components are numbered .0 .1 ... even when there are 3 (not a vector x y z)
 };
 
 class EvalContext {

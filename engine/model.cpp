@@ -23,7 +23,7 @@ std::vector<std::string> column_names(const Channel& c) {
   std::vector<std::string> out;
   static const char* xyz[] = {"x", "y", "z"};
   for (int i = 0; i < c.size; ++i)
-    out.push_back(c.name + "." + (c.size == 3 ? std::string(xyz[i]) : std::to_string(i)));
+    out.push_back(c.name + "." + (c.vector() ? std::string(xyz[i]) : std::to_string(i)));
   return out;
 }
 

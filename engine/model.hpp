@@ -28,6 +28,8 @@ struct Channel {
   int index = 0;     // body index, or offset into the element output buffer
   std::string object, object_type;  // what outputs it ("hook", "point_mass"), for listings
   std::string doc;                  // one line, where the element gives one
+  bool indexed = false;             // components .0 .1 ... even for 3 of them (values along a line, per segment)
+  bool vector() const { return size == 3 && !indexed; }  // columns .x .y .z
 };
 
 struct Stage {

@@ -202,7 +202,7 @@ std::string registry_markdown(const Registry& reg) {
       if (!t->outputs.empty()) {
         o << "Outputs:\n\n";
         for (const auto& ch : t->outputs)
-          o << "- `NAME." << ch.quantity << "`" << (ch.size == 3 ? " (x, y, z)" : "")
+          o << "- `NAME." << ch.quantity << "`" << (ch.size == 3 && !ch.indexed && !ch.along ? " (x, y, z)" : "")
             << (ch.unit.empty() ? "" : " [" + ch.unit + "]") << ": " << ch.doc << '\n';
         o << '\n';
       }

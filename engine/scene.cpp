@@ -172,7 +172,7 @@ void layout(Model& m, Diagnostics& diag) {
     m.force_output_offset.push_back(m.output_size);
     for (const auto& c : f->channels()) {
       m.channels.push_back({f->name + "." + c.quantity, c.size, c.unit, Channel::Source::Element,
-                            m.output_size, f->name, f->type, c.doc});
+                            m.output_size, f->name, f->type, c.doc, c.indexed || c.along});
       m.output_size += c.size;
     }
   }
@@ -180,7 +180,7 @@ void layout(Model& m, Diagnostics& diag) {
     m.constraint_output_offset.push_back(m.output_size);
     for (const auto& ch : c->channels()) {
       m.channels.push_back({c->name + "." + ch.quantity, ch.size, ch.unit, Channel::Source::Element, m.output_size,
-                            c->name, c->type, ch.doc});
+                            c->name, c->type, ch.doc, ch.indexed || ch.along});
       m.output_size += ch.size;
     }
   }
