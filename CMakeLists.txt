@@ -25,6 +25,7 @@ add_subdirectory(engine)
 add_subdirectory(elements)
 add_subdirectory(modules)
 add_subdirectory(solvers)
+add_subdirectory(post)
 add_subdirectory(cli)
 add_subdirectory(examples/plugin)
 

@@ -13,6 +13,7 @@
 #include "engine/plugin.hpp"
 #include "engine/runner.hpp"
 #include "engine/scene.hpp"
+#include "post/launch.hpp"
 
 using namespace offdyn;
 
@@ -166,11 +167,22 @@ int run_cli(int argc, char** argv) {
   auto* list = app.add_subcommand("list", "list the registered element types and their parameters");
   list->add_flag("--markdown", markdown, "write the Markdown reference (docs/elements.md)");
   list->add_option("--plugin", list_plugins, "also load element types from a shared library");
-  auto* rao = app.add_subcommand("rao", "check an RAO table: write rao_check.csv and rao_check.svg");
+  auto* rao = app.add_subcommand("rao", "check an RAO table: write rao_check.csv and rao_check.png");
   std::string rao_table, rao_conventions, rao_out = "results/rao_check";
   rao->add_option("TABLE", rao_table, "RAO table (.json or .csv)")->required();
   rao->add_option("--conventions", rao_conventions, "conventions as JSON, overriding the table's");
   rao->add_option("--out", rao_out, "output folder (default results/rao_check)");
+  // plot, report: post/offdyn_post.py on the files of a finished run (docs/results.md).
+  auto* plot = app.add_subcommand("plot", "PNG time histories and range graphs of a finished run");
+  auto* report = app.add_subcommand("report", "RUN_DIR/report.html: settings, summary, statics, solver statistics, plots");
+  std::string post_dir, post_out;
+  std::vector<std::string> post_channels;
+  bool post_ranges = false;
+  for (auto* c : {plot, report}) c->add_option("RUN_DIR", post_dir, "results folder of `offdyn run`")->required();
+  plot->add_option("--channels", post_channels, "channels or columns to plot (comma-separated; default all)")
+      ->delimiter(',');
+  plot->add_option("--out", post_out, "folder for the PNG files (default RUN_DIR/plots)");
+  plot->add_flag("--ranges", post_ranges, "only the range graphs (ranges.csv)");
   auto* schema = app.add_subcommand("schema", "print a JSON Schema of the scene format for editors");
   schema->add_option("--plugin", list_plugins, "also load element types from a shared library");
 
@@ -179,6 +191,18 @@ int run_cli(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? kOk : kInvalid;
+  }
+
+  if (*plot || *report) {
+    std::vector<std::string> args = {*plot ? "plot" : "report", post_dir};
+    if (!post_channels.empty()) {
+      std::string list;
+      for (const auto& c : post_channels) list += (list.empty() ? "" : ",") + c;
+      args.insert(args.end(), {"--channels", list});
+    }
+    if (!post_out.empty()) args.insert(args.end(), {"--out", post_out});
+    if (post_ranges) args.push_back("--ranges");
+    return run_post(args, std::cerr);
   }
 
   Registry reg;
@@ -194,7 +218,9 @@ int run_cli(int argc, char** argv) {
         return kInvalid;
       }
     }
-    return write_rao_check(rao_table, conv, rao_out, std::cerr) == 0 ? kOk : kInvalid;
+    if (write_rao_check(rao_table, conv, rao_out, std::cerr) != 0) return kInvalid;
+    const std::filesystem::path dir(rao_out);
+    return run_post({"rao", (dir / "rao_check.csv").string(), (dir / "rao_check.png").string()}, std::cerr);
   }
 
   if (*list || *schema) {

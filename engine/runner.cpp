@@ -298,6 +298,9 @@ int run_model(const Model& model, const RunOptions& opt) {
                             {"rows", writer.rows()},
                             {"wall_seconds", seconds_since(wall0)},
                             {"channels", writer.channel_summary()}};
+  nlohmann::json units = nlohmann::json::object();  // by channel: plots and reports label with them
+  for (const auto& c : model.channels) units[c.name] = c.unit;
+  summary["units"] = units;
   if (code != 0) summary["error"] = failure;
   if (const auto bad = writer.non_finite_columns(); !bad.empty()) {
     std::cerr << "offdyn: warning: " << bad.size() << " column(s) hold non-finite samples (their min, max and mean "

@@ -1,6 +1,7 @@
 // `offdyn rao TABLE --out DIR`: a check of an RAO table before it is used:
 // rao_check.csv (amplitude and phase lead against period, per DOF and
-// tabulated heading, as offdyn reads and interpolates them) and an SVG plot.
+// tabulated heading, as offdyn reads and interpolates them). The CLI plots
+// it (rao_check.png) with post/offdyn_post.py.
 #pragma once
 #include <filesystem>
 #include <iosfwd>

@@ -16,6 +16,11 @@ foreach(t loader elements motions solvers verification registry cli joints stati
 endforeach()
 add_dependencies(test_cli offdyn offdyn_example_plugin)
 add_dependencies(test_authoring offdyn)
+add_executable(test_post test_post.cpp)
+target_link_libraries(test_post PRIVATE offdyn_test_util GTest::gtest_main)
+target_compile_definitions(test_post PRIVATE OFFDYN_PYTHON_EXE="${OFFDYN_PYTHON}")
+gtest_discover_tests(test_post WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
+add_dependencies(test_post offdyn)
 
 # The allocation test replaces global operator new, so it has its own main.
 add_executable(test_no_alloc test_no_alloc.cpp)

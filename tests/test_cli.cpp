@@ -167,13 +167,13 @@ TEST(Cli, LinesWriteRangeResults) {
     }
 }
 
-TEST(Cli, RaoCheckWritesCsvAndSvg) {
+TEST(Cli, RaoCheckWritesCsvAndPng) {
   const std::string out = testing::TempDir() + "/cli_rao";
   const Result r = run_offdyn("rao " + src("models/examples/vessel_rao.json") + " --out " + out);
   EXPECT_EQ(r.code, 0) << r.output;
   const std::string csv = read(out + "/rao_check.csv");
   EXPECT_EQ(csv.rfind("period,omega,heading_deg,surge_amplitude", 0), 0u) << csv.substr(0, 200);
-  EXPECT_NE(read(out + "/rao_check.svg").find("<polyline"), std::string::npos);
+  EXPECT_EQ(read(out + "/rao_check.png").substr(1, 3), "PNG");  // drawn by post/offdyn_post.py (test_post)
   // A table without conventions is refused, naming what is missing.
   const Result bad = run_offdyn("rao " + src("tests/data/rao_noconv.csv") + " --out " + out);
   EXPECT_EQ(bad.code, 2);
