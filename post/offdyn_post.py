@@ -275,6 +275,11 @@ def fmt(v):
     return html.escape(str(v))
 
 
+def natural(name):
+    """Sort key: "pipe.2.x" before "pipe.10.x"."""
+    return [(0, int(p), "") if p.isdigit() else (1, 0, p) for p in name.split(".")]
+
+
 def table(head, rows):
     h = "".join(f"<th>{html.escape(c)}</th>" for c in head)
     b = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>\n" for r in rows)
@@ -318,7 +323,7 @@ def cmd_report(run_dir):
 
     if run.static:
         cols = [c for c in run.columns if c in run.static]
-        rest = sorted(k for k in run.static if k not in cols)
+        rest = sorted((k for k in run.static if k not in cols), key=natural)
         parts.append("<h2>Static results</h2>\n<p>At the equilibrium of the last static stage (static.json).</p>\n")
         if cols:
             parts.append(table(["column", "unit", "value"], [[fmt(c), fmt(run.unit(c)), fmt(run.static[c])]

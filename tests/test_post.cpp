@@ -4,9 +4,13 @@
 // figure's own lines) equals timeseries.csv and ranges.csv, parsed here
 // independently; the report holds the summary numbers, the times of the
 // extremes (found here from the CSV) and the images; bad input exits 2.
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -46,6 +50,9 @@ std::string read(const std::string& path) {
 }
 
 std::string src(const std::string& rel) { return std::string(OFFDYN_SOURCE_DIR) + "/" + rel; }
+
+// ctest runs the tests in parallel processes: a folder of each process's own.
+std::string tmp(const std::string& name) { return testing::TempDir() + "/" + name + "_" + std::to_string(getpid()); }
 
 // A CSV of numbers: header and columns, parsed with strtod.
 struct Csv {
@@ -106,7 +113,7 @@ std::string g6(double v) {  // as the report writes numbers (Python's {:.6g})
 // The snap-load demo, 0.8 s (the snap happens at 0.5 s): three channels.
 const std::string& snap_run() {
   static const std::string out = [] {
-    const std::string dir = testing::TempDir() + "/post_snap";
+    const std::string dir = tmp("post_snap");
     const Result r = run_offdyn("run " + src("models/examples/snap_load.json") + " --quiet --t-end 0.8 --out " + dir);
     EXPECT_EQ(r.code, 0) << r.output;
     return dir;
@@ -118,7 +125,7 @@ const std::string& snap_run() {
 // motion, for ranges.csv.
 const std::string& jlay_run() {
   static const std::string out = [] {
-    const std::string dir = testing::TempDir() + "/post_jlay";
+    const std::string dir = tmp("post_jlay");
     const Result r = run_offdyn("run " + src("models/jlay/jlay.json") + " --case W1 --quiet --t-end 3 --out " + dir);
     EXPECT_EQ(r.code, 0) << r.output;
     return dir;
@@ -156,7 +163,7 @@ void expect_pngs(const std::vector<std::string>& paths) {
 }  // namespace
 
 TEST(Post, PlotsOneFigurePerChannelWithTheCsvData) {
-  const std::string run = snap_run(), out = testing::TempDir() + "/post_snap_plots";
+  const std::string run = snap_run(), out = tmp("post_snap_plots");
   const Result r = run_offdyn("plot " + run + " --out " + out);
   ASSERT_EQ(r.code, 0) << r.output;
   const Csv csv = read_csv(run + "/timeseries.csv");
@@ -189,7 +196,7 @@ TEST(Post, PlotsOneFigurePerChannelWithTheCsvData) {
 }
 
 TEST(Post, PlotsTheChannelsAskedForAndSuggestsNames) {
-  const std::string run = snap_run(), out = testing::TempDir() + "/post_snap_some";
+  const std::string run = snap_run(), out = tmp("post_snap_some");
   const Result r = run_offdyn("plot " + run + " --channels hoist.tension,deck.normal_force --out " + out);
   ASSERT_EQ(r.code, 0) << r.output;
   const json plots = json::parse(read(out + "/plots.json"));
@@ -208,23 +215,26 @@ TEST(Post, PlotsTheChannelsAskedForAndSuggestsNames) {
   EXPECT_NE(no_lines.output.find("has no ranges.csv"), std::string::npos) << no_lines.output;
 }
 
-TEST(Post, SaysHowToInstallMatplotlibWhereItIsMissing) {
+TEST(Post, SaysWhatIsMissingWithoutMatplotlibPythonOrTheScript) {
   // python3 -S skips site-packages, where Debian's matplotlib lives.
-  const std::string wrapper = testing::TempDir() + "/python_without_site";
+  const std::string wrapper = tmp("python_without_site");
   std::ofstream(wrapper) << "#!/bin/sh\nexec " << OFFDYN_PYTHON_EXE << " -S \"$@\"\n";
   ASSERT_EQ(std::system(("chmod +x " + wrapper).c_str()), 0);
-  const Result r = run_offdyn("plot " + snap_run() + " --out " + testing::TempDir() + "/post_nompl",
+  const Result r = run_offdyn("plot " + snap_run() + " --out " + tmp("post_nompl"),
                           "OFFDYN_PYTHON=" + wrapper + " ");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("apt-get install python3-matplotlib"), std::string::npos) << r.output;
   const Result missing = run_offdyn("plot " + snap_run(), "OFFDYN_PYTHON=/nonexistent/python3 ");
   EXPECT_EQ(missing.code, 2) << missing.output;
   EXPECT_NE(missing.output.find("cannot run the Python interpreter"), std::string::npos) << missing.output;
+  const Result no_script = run_offdyn("plot " + snap_run(), "OFFDYN_POST_SCRIPT=/nonexistent/offdyn_post.py ");
+  EXPECT_EQ(no_script.code, 2) << no_script.output;
+  EXPECT_NE(no_script.output.find("'/nonexistent/offdyn_post.py' is missing"), std::string::npos) << no_script.output;
 }
 
 TEST(Post, PartialResultsOfAFailedRunStillPlot) {
   // A run killed mid-write leaves a last row cut short: it is left out.
-  const std::string run = testing::TempDir() + "/post_partial";
+  const std::string run = tmp("post_partial");
   std::filesystem::create_directories(run);
   const std::string full = read(snap_run() + "/timeseries.csv");
   const std::size_t cut = full.find('\n', full.size() / 2) + 5;  // mid-row
@@ -241,7 +251,7 @@ TEST(Post, PartialResultsOfAFailedRunStillPlot) {
 }
 
 TEST(Post, RangeGraphsShowTheStaticCurveAndTheBand) {
-  const std::string run = jlay_run(), out = testing::TempDir() + "/post_jlay_plots";
+  const std::string run = jlay_run(), out = tmp("post_jlay_plots");
   const Result r = run_offdyn("plot " + run + " --ranges --out " + out);
   ASSERT_EQ(r.code, 0) << r.output;
   const Csv ranges = read_csv(run + "/ranges.csv");
@@ -306,7 +316,7 @@ TEST(Post, ReportHoldsSettingsSummaryTimesOfExtremesAndPlots) {
 }
 
 TEST(Post, RaoCheckPlotsTheTable) {
-  const std::string out = testing::TempDir() + "/post_rao";
+  const std::string out = tmp("post_rao");
   const Result r = run_offdyn("rao " + src("models/examples/vessel_rao.json") + " --out " + out);
   ASSERT_EQ(r.code, 0) << r.output;
   const auto [w, h] = png_size(out + "/rao_check.png");
