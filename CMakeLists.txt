@@ -10,6 +10,9 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 option(OFFDYN_BUILD_TESTS "Build the test suite" ON)
 option(OFFDYN_BUILD_BENCH "Build the benchmarks" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer over everything (engine,
+# elements, plugins, the CLI and the tests); scripts/sanitize.sh runs it.
+option(OFFDYN_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 
 # Every dependency is a Debian package (scripts/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -20,6 +23,11 @@ include(cmake/FindSuiteSparseParts.cmake)
 include(cmake/FindSundialsParts.cmake)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(OFFDYN_SANITIZE)
+  # No recovery: an undefined behaviour ends the program, so a test fails on it.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(engine)
 add_subdirectory(elements)

@@ -1,5 +1,6 @@
 // offdyn: the command-line program. Thin: parses, dispatches, reports.
 // Exit codes: 0 success, 2 invalid scene or arguments, 3 analysis failed.
+#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +14,7 @@
 #include "engine/plugin.hpp"
 #include "engine/runner.hpp"
 #include "engine/scene.hpp"
+#include "engine/stages.hpp"
 
 using namespace offdyn;
 
@@ -103,6 +105,18 @@ void add_common(CLI::App* cmd, Common& c) {
   cmd->add_option("--case", c.case_name, "case of the scene to use (a merge patch in 'cases')");
   cmd->add_option("--plugin", c.plugins, "load element types from a shared library (repeatable)");
   cmd->add_flag("--allow-plugins", c.allow_plugins, "allow the plugins the scene names to be loaded");
+}
+
+// Ctrl-C and SIGTERM end a run cleanly (exit 130, results kept): the handler
+// only sets the engine's stop flag. SA_RESETHAND: a second one ends it at once.
+void on_stop_signal(int sig) { request_stop(sig); }
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
 }
 
 }  // namespace
@@ -304,5 +318,6 @@ int run_cli(int argc, char** argv) {
                                       (scene.path.stem().string() +
                                        (run_c.case_name.empty() ? "" : "-" + run_c.case_name))
                                 : std::filesystem::path(out_dir);
+  install_stop_handlers();
   return run_model(*model, opt);
 }

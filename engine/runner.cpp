@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -189,6 +190,15 @@ bool step_is_stable(const Model& model, bool force) {
   return ok || force;
 }
 
+std::string signal_name(int sig) {
+  switch (sig) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    case 0: return "stop requested";
+    default: return "signal " + std::to_string(sig);
+  }
+}
+
 }  // namespace
 
 int run_model(const Model& model, const RunOptions& opt) {
@@ -219,9 +229,12 @@ int run_model(const Model& model, const RunOptions& opt) {
   for (const auto& n : model.notes) std::fprintf(stderr, "offdyn: %s\n", n.c_str());
   int code = 0;
   std::string failure;
+  double interrupted_at = 0;
   const auto wall0 = Clock::now();
   run_stages(model, sys, y, t, writer, [&](const Stage& st, const StageOutcome& o) {
-    if (!o.ok) {
+    if (o.interrupted) {
+      code = kExitInterrupted, failure = o.message, interrupted_at = o.t_end;
+    } else if (!o.ok) {
       failure = st.kind == Stage::Kind::Static && o.ran ? "static stage " + st.pointer + ": " + o.message : o.message;
       code = 3;
     }
@@ -270,6 +283,7 @@ int run_model(const Model& model, const RunOptions& opt) {
                       {"wall_seconds", stats.wall_seconds},
                       {"ok", o.ok}});
     nlohmann::json& dyn = stages.back();
+    if (o.interrupted) dyn["interrupted"] = true;
     if (stats.constraint_drift >= 0) dyn["constraint_drift"] = stats.constraint_drift;
     if (stats.velocity_drift >= 0) dyn["velocity_drift"] = stats.velocity_drift;
     if (stats.constraint_drift >= 0 || !stats.redundant_rows.empty()) {  // idas checks for them always
@@ -280,10 +294,12 @@ int run_model(const Model& model, const RunOptions& opt) {
       dyn["redundant_joints"] = joints;
     }
   }, opt.strict);
-  if (writer.rows() == 0) writer.sample(t, y.data());  // statics only: one row at the equilibrium
+  const bool interrupted = code == kExitInterrupted;
+  // Statics only: one row at the equilibrium (not where a stop left y: mid-step).
+  if (writer.rows() == 0 && !interrupted) writer.sample(t, y.data());
   writer.close();
   if (!ranges.empty()) {
-    if (model.stages.empty() || model.stages.back().kind == Stage::Kind::Dynamic) {
+    if (!interrupted && (model.stages.empty() || model.stages.back().kind == Stage::Kind::Dynamic)) {
       sys.sample(t, y.data(), {}, nullptr);
       ranges.snapshot("end", t, sys.workspace().outputs.data());
     }
@@ -292,19 +308,27 @@ int run_model(const Model& model, const RunOptions& opt) {
   progress.done();
   nlohmann::json summary = {{"scene", opt.scene_file},
                             {"case", opt.case_name},
-                            {"status", code == 0 ? "ok" : "failed"},
+                            {"status", code == 0 ? "ok" : interrupted ? "interrupted" : "failed"},
                             {"notes", model.notes},
                             {"stages", stages},
                             {"rows", writer.rows()},
                             {"wall_seconds", seconds_since(wall0)},
                             {"channels", writer.channel_summary()}};
-  if (code != 0) summary["error"] = failure;
+  if (interrupted) {
+    summary["interrupted_at"] = interrupted_at;  // simulated time of the last row written
+    summary["signal"] = signal_name(stop_signal());
+  } else if (code != 0) {
+    summary["error"] = failure;
+  }
   if (const auto bad = writer.non_finite_columns(); !bad.empty()) {
     std::cerr << "offdyn: warning: " << bad.size() << " column(s) hold non-finite samples (their min, max and mean "
               << "in summary.json are null), first '" << bad.front() << "'\n";
   }
   std::ofstream(opt.out_dir / "summary.json") << summary.dump(2) << '\n';
-  if (code != 0) {
+  if (interrupted) {
+    std::cerr << "offdyn: " << failure << " (" << signal_name(stop_signal()) << "); results up to then are in "
+              << opt.out_dir.string() << "/\n";
+  } else if (code != 0) {
     std::cerr << "offdyn: analysis failed: " << failure << "\n"
               << "offdyn: results up to the failure are in " << opt.out_dir.string() << "/\n";
   } else if (!opt.quiet) {

@@ -17,8 +17,14 @@ struct RunOptions {
   std::string case_name;
 };
 
+// Exit code of a run stopped by request_stop (engine/stages.hpp): 128 + SIGINT,
+// as a shell reports a Ctrl-C, for SIGTERM too.
+constexpr int kExitInterrupted = 130;
+
 // Exit code: 0 success, 2 a fixed step above the stability limit (unless
-// force), 3 analysis failed (message on stderr, results kept).
+// force), 3 analysis failed (message on stderr, results kept), 130
+// interrupted (results up to the last sample kept, summary.json status
+// "interrupted").
 int run_model(const Model& model, const RunOptions& opt);
 
 }  // namespace offdyn

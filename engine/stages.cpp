@@ -1,6 +1,7 @@
 #include "engine/stages.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -8,6 +9,31 @@
 namespace offdyn {
 
 namespace {
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free,
+              "request_stop must be async-signal-safe");
+
+// Thrown by StopSink out of a solver's integrate (between two output
+// samples, never from inside a right-hand side) and caught in run_stages.
+struct Interrupted {
+  double t;
+};
+
+// Passes the samples on; after one is written, a pending stop request ends
+// the integration. Every solver is stopped this way, none has to know.
+class StopSink : public OutputSink {
+ public:
+  explicit StopSink(OutputSink& inner) : inner_(inner) {}
+  void sample(double t, const double* y) override {
+    inner_.sample(t, y);
+    if (stop_requested()) throw Interrupted{t};
+  }
+
+ private:
+  OutputSink& inner_;
+};
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -41,12 +67,30 @@ std::vector<std::string> moving_supports(const Model& model, System& sys, double
 
 }  // namespace
 
+void request_stop(int signal_number) noexcept {
+  g_signal.store(signal_number, std::memory_order_relaxed);
+  g_stop.store(true, std::memory_order_release);
+}
+bool stop_requested() noexcept { return g_stop.load(std::memory_order_acquire); }
+int stop_signal() noexcept { return g_signal.load(std::memory_order_relaxed); }
+void clear_stop() noexcept {
+  g_stop.store(false, std::memory_order_release);
+  g_signal.store(0, std::memory_order_relaxed);
+}
+
 std::string run_stages(const Model& model, System& sys, std::vector<double>& y, double& t, OutputSink& sink,
                        const StageDone& done, bool strict) {
   bool after_static = false;
+  StopSink stop_sink(sink);
   for (const auto& st : model.stages) {
     StageOutcome out;
     out.t_start = out.t_end = t;
+    if (stop_requested()) {
+      out.ok = false, out.interrupted = true;
+      out.message = "interrupted before stage " + st.pointer;
+      if (done) done(st, out);
+      return out.message;
+    }
     if (std::string e = sys.begin_stage(st, t, y.data()); !e.empty()) {
       out.ok = false, out.message = e;
       if (done) done(st, out);
@@ -77,11 +121,17 @@ std::string run_stages(const Model& model, System& sys, std::vector<double>& y, 
           else out.message += "; " + n;
         }
       } else {
-        const IntegrationResult r = st.solver->integrate(sys, y, t, t + st.t_end, model.output_dt, sink, out.stats);
+        const IntegrationResult r = st.solver->integrate(sys, y, t, t + st.t_end, model.output_dt, stop_sink, out.stats);
         out.ok = r.ok, out.message = r.message;
         out.t_end = r.ok ? t + st.t_end : r.t_stop;
         if (r.ok) t += st.t_end;
       }
+    } catch (const Interrupted& i) {
+      out.ok = false, out.interrupted = true;
+      out.t_end = i.t;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "interrupted at t = %.9g s", i.t);
+      out.message = buf;
     } catch (const std::exception& e) {
       out.ok = false;
       out.message = std::string("internal error in stage ") + st.pointer + ": " + e.what();

@@ -16,6 +16,7 @@ namespace offdyn {
 
 struct StageOutcome {
   bool ok = true;
+  bool interrupted = false;   // stopped by request_stop (ok is false; t_end: the last sample written)
   bool ran = false;           // false: begin_stage refused it (message says why)
   std::string message;        // why it failed, when not ok
   double t_start = 0, t_end = 0;  // static: the equilibrium's time; dynamic: where it stopped when not ok
@@ -28,6 +29,16 @@ struct StageOutcome {
 // Called after each stage that ran (also a failed one), and with ran false
 // when begin_stage refused a stage.
 using StageDone = std::function<void(const Stage&, const StageOutcome&)>;
+
+// Interruption (Ctrl-C, SIGTERM). request_stop only stores into lock-free
+// atomics, so a signal handler may call it. run_stages looks at the request
+// after each output sample and before each stage, and stops there: the
+// outcome is not ok, interrupted, with t_end the time of the last sample.
+// A static stage is not interrupted inside (it stops before the next stage).
+void request_stop(int signal_number = 0) noexcept;
+bool stop_requested() noexcept;
+int stop_signal() noexcept;  // the signal_number passed to request_stop
+void clear_stop() noexcept;  // for tests, and for a program that runs again
 
 // Runs every stage of `model` from (t, y), dynamic output to `sink`; stops
 // at the first failure and returns its message ("" when all ran). A dynamic

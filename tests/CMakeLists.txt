@@ -9,13 +9,14 @@ target_compile_definitions(offdyn_test_util PUBLIC
   OFFDYN_PLUGIN_SO="$<TARGET_FILE:offdyn_example_plugin>")
 
 # One executable per area keeps rebuilds small on a 2-core machine.
-foreach(t loader elements motions solvers verification registry cli joints statics sea hydro lines staging jacobians ga_adaptive stable_statics andrews authoring locks contact_friction sheaves)
+foreach(t loader elements motions solvers verification registry cli joints statics sea hydro lines staging jacobians ga_adaptive stable_statics andrews authoring locks contact_friction sheaves robustness)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE offdyn_test_util GTest::gtest_main)
   gtest_discover_tests(test_${t} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
 endforeach()
 add_dependencies(test_cli offdyn offdyn_example_plugin)
 add_dependencies(test_authoring offdyn)
+add_dependencies(test_robustness offdyn)
 
 # The allocation test replaces global operator new, so it has its own main.
 add_executable(test_no_alloc test_no_alloc.cpp)
