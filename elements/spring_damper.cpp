@@ -104,6 +104,7 @@ class SpringDamper : public ForceElement {
   // Kinks: the edges of the dead band, or zero extension for one-way springs.
   int switch_count() const override { return gap > 0 ? 2 : acts != Acts::Both ? 1 : 0; }
   void switches(const EvalContext& ctx, double* g) const override {
+    if (switch_count() == 0) return;  // g has no slot for it
     const double ext = (ctx.position(b) - ctx.position(a)).norm() - free_length;
     g[0] = ext - gap;
     if (gap > 0) g[1] = ext + gap;

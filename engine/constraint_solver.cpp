@@ -37,7 +37,9 @@ ConstraintSolver::ConstraintSolver(const Model& model) : model_(model) {
   for (int i = 0; i < m_; ++i) trip.emplace_back(i, i, 1.0);  // keeps a row with no dynamic body regular
   if (m_ <= kDenseRows) {
     Sd_.setZero(m_, m_);
-    llt_ = Eigen::LLT<Eigen::MatrixXd>(m_);
+    // Sizes the factor's storage once. Not llt_ = LLT(m_): that constructor
+    // leaves its info unset, and moving it reads an invalid enum (UBSan).
+    llt_.compute(Eigen::MatrixXd::Identity(m_, m_));
   } else {
     Ss_.resize(m_, m_);
     Ss_.setFromTriplets(trip.begin(), trip.end());

@@ -71,7 +71,7 @@ class GuideHold : public Constraint {
   void evaluate(const EvalContext& ctx, ConstraintRow* rows) const override;
   int switch_count() const override { return last ? 0 : 1; }
   void switches(const EvalContext& ctx, double* g) const override {
-    g[0] = payout.at(ctx.t).value - guide_release(j, l, spacing);
+    if (!last) g[0] = payout.at(ctx.t).value - guide_release(j, l, spacing);  // the last has no switch
   }
   Vec3 reaction_point(const EvalContext& ctx) const override { return ctx.body(body2).r; }
 };
