@@ -214,6 +214,16 @@ bool load_scene_file(const std::filesystem::path& path, SceneFile& scene, Diagno
       scene.text[i] == '\n' ? (++pos.line, pos.column = 1) : ++pos.column;
     diag.error_at(pos, "not valid JSON: " + msg);
     return false;
+  } catch (const json::out_of_range& e) {  // a number beyond a double ("1e400"): at the number itself
+    std::string msg = e.what(), token;
+    if (auto a = msg.find('\''), b = msg.rfind('\''); a != std::string::npos && b > a) token = msg.substr(a + 1, b - a - 1);
+    SourcePos pos{1, 1};
+    const std::size_t at = token.empty() ? std::string::npos : scene.text.find(token);
+    for (std::size_t i = 0; at != std::string::npos && i < at; ++i)
+      scene.text[i] == '\n' ? (++pos.line, pos.column = 1) : ++pos.column;
+    diag.error_at(at == std::string::npos ? SourcePos{} : pos,
+                  "not a usable number: " + (token.empty() ? msg : "'" + token + "' is beyond the range of a double"));
+    return false;
   }
   if (!scene.doc.is_object()) {
     diag.error("", "a scene must be a JSON object", short_dump(scene.doc), "{ \"format\": \"offdyn/1\", ... }");

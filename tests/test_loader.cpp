@@ -61,6 +61,10 @@ TEST(Loader, EmptyFileAndSyntaxErrorsGiveLineAndColumn) {
   const std::string e = load_file_errors("{\n  \"bodies\": [\n    { \"name\": 1, }\n  ]\n}");
   EXPECT_NE(e.find("s.json:3:"), std::string::npos) << e;
   EXPECT_NE(load_file_errors("[1, 2]").find("must be a JSON object"), std::string::npos);
+  // A number no double holds is the scene's error (exit 2 at its place), not an internal one.
+  const std::string big = load_file_errors("{\n  \"bodies\": [ { \"mass\": 1e400 } ]\n}");
+  EXPECT_NE(big.find("s.json:2:25: error: not a usable number: '1e400' is beyond the range of a double"),
+            std::string::npos) << big;
 }
 
 TEST(Loader, UnknownKeyWithSuggestionAndPosition) {
