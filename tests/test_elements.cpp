@@ -9,37 +9,7 @@ using namespace offdyn;
 
 namespace {
 
-struct Probe {
-  std::unique_ptr<Model> model;
-  std::unique_ptr<System> sys;
-  std::vector<double> y;
-  explicit Probe(const std::string& scene) : model(test::compile_ok(scene)) {
-    if (!model) return;
-    sys = std::make_unique<System>(*model);
-    y = sys->initial_state();
-    std::vector<double> yd(y.size());
-    sys->rhs(0, y.data(), yd.data());
-  }
-  std::vector<double> ch(const std::string& name, double t = 0) { return test::channel_value(*sys, name, t, y); }
-  const BodyLoad& load(const std::string& body) { return sys->workspace().loads[model->body_index.at(body)]; }
-  // Resultant of all element loads (gravity is off in these scenes): zero for internal forces.
-  Vec3 net_force() {
-    Vec3 f = Vec3::Zero();
-    for (const auto& l : sys->workspace().loads) f += l.force;
-    return f;
-  }
-  Vec3 net_moment_about_origin() {
-    Vec3 m = Vec3::Zero();
-    for (std::size_t i = 0; i < model->bodies.size(); ++i)
-      m += sys->workspace().loads[i].moment + sys->workspace().kin[i].r.cross(sys->workspace().loads[i].force);
-    return m;
-  }
-  void set_velocity(const std::string& body, const Vec3& v) {
-    const BodyDef& b = model->bodies[model->body_index.at(body)];
-    const int off = b.state_offset + (b.kind == BodyKind::Rigid ? rigid_layout::v : point_layout::v);
-    for (int i = 0; i < 3; ++i) y[off + i] = v[i];
-  }
-};
+using test::Probe;
 
 std::string two_points(const std::string& force, const std::string& pos_b = "[0, 0, -3]") {
   return R"({ "gravity": [0, 0, 0],

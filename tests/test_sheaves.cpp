@@ -15,30 +15,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// A compiled scene, evaluated once at its initial state (velocities may be set first).
-struct Probe {
-  std::unique_ptr<Model> model;
-  std::unique_ptr<System> sys;
-  std::vector<double> y;
-  explicit Probe(const std::string& scene) : model(test::compile_ok(scene)) {
-    if (!model) return;
-    sys = std::make_unique<System>(*model);
-    y = sys->initial_state();
-    eval();
-  }
-  void eval() {
-    std::vector<double> yd(y.size());
-    sys->rhs(0, y.data(), yd.data());
-  }
-  std::vector<double> ch(const std::string& name, double t = 0) { return test::channel_value(*sys, name, t, y); }
-  const BodyLoad& load(const std::string& body) { return sys->workspace().loads[model->body_index.at(body)]; }
-  void set_velocity(const std::string& body, const Vec3& v) {
-    const BodyDef& b = model->bodies[model->body_index.at(body)];
-    const int off = b.state_offset + (b.kind == BodyKind::Rigid ? rigid_layout::v : point_layout::v);
-    for (int i = 0; i < 3; ++i) y[off + i] = v[i];
-    eval();
-  }
-};
+using test::Probe;
 
 // A load hanging 5 m below a sheave at the origin, the winch 10 m to the side
 // (the rope turns 90 degrees), stretched by 1 cm.

@@ -47,6 +47,40 @@ std::string compile_errors(const std::string& text) {
   return diag.format("scene", SourceMap::build(text));
 }
 
+Probe::Probe(const std::string& scene) : model(compile_ok(scene)) {
+  if (!model) return;
+  sys = std::make_unique<System>(*model);
+  y = sys->initial_state();
+  eval();
+}
+
+void Probe::eval() {
+  std::vector<double> yd(y.size());
+  sys->rhs(0, y.data(), yd.data());
+}
+
+const BodyLoad& Probe::load(const std::string& body) { return sys->workspace().loads[model->body_index.at(body)]; }
+
+void Probe::set_velocity(const std::string& body, const Vec3& v) {
+  const BodyDef& b = model->bodies[model->body_index.at(body)];
+  const int off = b.state_offset + (b.kind == BodyKind::Rigid ? rigid_layout::v : point_layout::v);
+  for (int i = 0; i < 3; ++i) y[off + i] = v[i];
+  eval();
+}
+
+Vec3 Probe::net_force() {
+  Vec3 f = Vec3::Zero();
+  for (const auto& l : sys->workspace().loads) f += l.force;
+  return f;
+}
+
+Vec3 Probe::net_moment_about_origin() {
+  Vec3 m = Vec3::Zero();
+  for (std::size_t i = 0; i < model->bodies.size(); ++i)
+    m += sys->workspace().loads[i].moment + sys->workspace().kin[i].r.cross(sys->workspace().loads[i].force);
+  return m;
+}
+
 void Recorder::sample(double time, const double* state) {
   t.push_back(time);
   y.emplace_back(state, state + n);

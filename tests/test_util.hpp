@@ -52,6 +52,22 @@ std::string run_stages(const Model& m, System& sys, std::vector<double>& y, doub
 std::vector<double> channel_value(System& sys, const std::string& name, double t,
                                   const std::vector<double>& y);
 
+// A compiled scene evaluated at its initial state (velocities may be set
+// after, each re-evaluating): its channels and the loads on its bodies.
+struct Probe {
+  std::unique_ptr<Model> model;
+  std::unique_ptr<System> sys;
+  std::vector<double> y;
+  explicit Probe(const std::string& scene);
+  void eval();
+  std::vector<double> ch(const std::string& name, double t = 0) { return channel_value(*sys, name, t, y); }
+  const BodyLoad& load(const std::string& body);
+  void set_velocity(const std::string& body, const Vec3& v);
+  // Resultant of all element loads (without gravity): zero for internal forces.
+  Vec3 net_force();
+  Vec3 net_moment_about_origin();
+};
+
 // VERIFICATION.md V2, the physical pendulum: a rigid bob (m = 1 kg,
 // I = 0.01 kg m^2) on a revolute joint L = 2 m above its centre, released at
 // rest at theta0 (degrees), with the given solver object (JSON text).
