@@ -23,14 +23,6 @@ std::string item_name(const json& item) {
   return item.is_object() && item.contains("name") && item["name"].is_string() ? item["name"].get<std::string>() : "";
 }
 
-void written_error(Diagnostics& diag, const std::string& ptr, const std::string& msg, const std::string& found,
-                   const std::string& expected) {
-  Diagnostic d;
-  d.pointer = ptr, d.message = msg, d.found = found, d.expected = expected;
-  d.as_written = true;
-  diag.add(d);
-}
-
 // Applies one section's patch by name to its (expanded) items.
 void patch_by_name(std::vector<WrittenItem>& items, const json& patch, const std::string& ptr, const std::string& section,
                    const Parameters& params, Diagnostics& diag) {
@@ -42,7 +34,7 @@ void patch_by_name(std::vector<WrittenItem>& items, const json& patch, const std
       std::vector<std::string> names;
       for (const auto& w : items) names.push_back(item_name(w.item));
       const std::string g = did_you_mean(key, names);
-      written_error(diag, kptr, "no item named '" + key + "' in " + section + " to patch", "\"" + key + "\"",
+      diag.error_as_written(kptr, "no item named '" + key + "' in " + section + " to patch", "\"" + key + "\"",
                     g.empty() ? "the name of one of the scene's " + section + ", or \"+\" to append"
                               : "did you mean '" + g + "'?");
       continue;
@@ -53,14 +45,14 @@ void patch_by_name(std::vector<WrittenItem>& items, const json& patch, const std
       it->item.merge_patch(value);
       it->written.insert(it->written.begin(), kptr);  // keys the case gave are found there first
     } else {
-      written_error(diag, kptr, "a patch by name is null (remove the item) or an object (the keys to change)",
+      diag.error_as_written(kptr, "a patch by name is null (remove the item) or an object (the keys to change)",
                     short_dump(value), "null or { \"key\": value, ... }");
     }
   }
   if (!patch.contains("+")) return;
   const json& add = patch["+"];
   if (!add.is_array()) {
-    written_error(diag, ptr + "/+", "\"+\" appends a list of items", short_dump(add), "[ {...}, ... ]");
+    diag.error_as_written(ptr + "/+", "\"+\" appends a list of items", short_dump(add), "[ {...}, ... ]");
     return;
   }
   for (auto& w : expand_patterns(add, ptr + "/+", params, diag)) items.push_back(std::move(w));
@@ -119,7 +111,7 @@ bool apply_case(const json& scene, const std::string& name, json& out, Diagnosti
     if (!out.contains(section)) out[section] = json::array();
     if (!out[section].is_array()) {
       if (patched)
-        written_error(diag, case_ptr + "/" + section, "a patch by name needs the scene's " + std::string(section) +
+        diag.error_as_written(case_ptr + "/" + section, "a patch by name needs the scene's " + std::string(section) +
                       " to be an array", short_dump(out[section]), "[ {...}, ... ]");
       continue;  // the wrong kind itself is reported when the scene is compiled
     }

@@ -14,6 +14,13 @@ void Diagnostics::error(std::string pointer, std::string message, std::string fo
   items_.push_back(std::move(d));
 }
 
+void Diagnostics::error_as_written(std::string pointer, std::string message, std::string found,
+                                   std::string expected, std::string note) {
+  error(std::move(pointer), std::move(message), std::move(found), std::move(expected));
+  items_.back().note = std::move(note);
+  items_.back().as_written = true;
+}
+
 void Diagnostics::error_at(SourcePos pos, std::string message, std::string pointer) {
   Diagnostic d;
   d.pointer = std::move(pointer);

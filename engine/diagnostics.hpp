@@ -63,6 +63,10 @@ class Diagnostics {
     items_.push_back(d);
     if (items_.back().case_name.empty()) items_.back().case_name = case_;
   }
+  // An error whose pointer is into the text as written (a pattern's template, a
+  // case's patch), not into the resolved scene; `note` names a pattern instance.
+  void error_as_written(std::string pointer, std::string message, std::string found = {},
+                        std::string expected = {}, std::string note = {});
   // An error at a known position in the text (a JSON syntax error).
   void error_at(SourcePos pos, std::string message, std::string pointer = {});
   bool ok() const { return items_.empty(); }

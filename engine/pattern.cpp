@@ -1,5 +1,7 @@
 #include "engine/pattern.hpp"
 
+#include "engine/params.hpp"
+
 #include <cmath>
 #include <set>
 
@@ -46,7 +48,7 @@ class Expander {
               "the element's keys inside \"template\"");
     if (!e.contains("template") || !(e["template"].is_object() || e["template"].is_array())) {
       error(ptr, "a pattern needs a \"template\": the item (or a list of items) to repeat",
-            e.contains("template") ? short_text(e["template"]) : "", "\"template\": { \"name\": \"x${i}\", ... }");
+            e.contains("template") ? short_dump(e["template"]) : "", "\"template\": { \"name\": \"x${i}\", ... }");
       return;
     }
     std::vector<Vars> instances;
@@ -59,7 +61,7 @@ class Expander {
     for (const auto& [t, tptr] : templates)
       if (instances.size() > 1 && t->is_object() && t->contains("name") && (*t)["name"].is_string() &&
           (*t)["name"].get<std::string>().find("${") == std::string::npos)
-        error(tptr + "/name", "every instance of the pattern would have this name", short_text((*t)["name"]),
+        error(tptr + "/name", "every instance of the pattern would have this name", short_dump((*t)["name"]),
               "a name with a variable, e.g. \"" + (*t)["name"].get<std::string>() + "${" +
                   instances.front().front().first + "}\"");
     for (std::size_t k = 0; k < instances.size(); ++k) {
@@ -82,17 +84,9 @@ class Expander {
   Diagnostics& diag_;
   std::set<std::string> reported_;  // one report per template location, not one per instance
 
-  static std::string short_text(const json& v) {
-    std::string s = v.dump();
-    return s.size() > 60 ? s.substr(0, 57) + "..." : s;
-  }
   void error(const std::string& ptr, const std::string& msg, const std::string& found = {},
              const std::string& expected = {}, const std::string& note = {}) {
-    if (!reported_.insert(ptr + '\n' + msg).second) return;
-    Diagnostic d;
-    d.pointer = ptr, d.message = msg, d.found = found, d.expected = expected, d.note = note;
-    d.as_written = true;  // a pointer into the text as written, not into the resolved scene
-    diag_.add(d);
+    if (reported_.insert(ptr + '\n' + msg).second) diag_.error_as_written(ptr, msg, found, expected, note);
   }
 
   // The values one variable takes: a list, a range "a:b" or "a:b:step" (ends
@@ -102,7 +96,7 @@ class Expander {
     if (v.is_array()) {
       for (std::size_t i = 0; i < v.size(); ++i) {
         if (!v[i].is_number() && !v[i].is_string()) {
-          error(ptr + "/" + std::to_string(i), "a pattern value is a number or a string", short_text(v[i]));
+          error(ptr + "/" + std::to_string(i), "a pattern value is a number or a string", short_dump(v[i]));
           return false;
         }
         out.push_back(v[i]);
@@ -115,7 +109,7 @@ class Expander {
       return true;
     }
     if (!v.is_string()) {
-      error(ptr, "a pattern variable takes a list of values or a range", short_text(v), "[1, 2, 3] or \"1:3\"");
+      error(ptr, "a pattern variable takes a list of values or a range", short_dump(v), "[1, 2, 3] or \"1:3\"");
       return false;
     }
     const std::string s = v.get<std::string>();
@@ -130,25 +124,25 @@ class Expander {
       return true;
     }
     if (parts.size() > 3) {
-      error(ptr, "a range is \"first:last\" or \"first:last:step\"", short_text(v), "e.g. \"1:16\" or \"0:30:2.5\"");
+      error(ptr, "a range is \"first:last\" or \"first:last:step\"", short_dump(v), "e.g. \"1:16\" or \"0:30:2.5\"");
       return false;
     }
     double x[3] = {0, 0, 1};
     for (std::size_t i = 0; i < parts.size(); ++i) {
       std::string err;
       if (!params_.evaluate(parts[i], x[i], err)) {
-        error(ptr, "bad range: " + err, short_text(v), "numbers or expressions over the parameters: \"1:n\"");
+        error(ptr, "bad range: " + err, short_dump(v), "numbers or expressions over the parameters: \"1:n\"");
         return false;
       }
     }
     const double span = x[1] - x[0];
     if (x[2] == 0 || span * x[2] < 0) {
-      error(ptr, "the range's step never reaches its last value", short_text(v), "a step with the sign of last - first");
+      error(ptr, "the range's step never reaches its last value", short_dump(v), "a step with the sign of last - first");
       return false;
     }
     const double n = std::floor(span / x[2] * (1 + 1e-12) + 1e-9);  // last value included despite round-off
     if (n + 1 > double(kMaxInstances)) {
-      error(ptr, "the range has too many values", short_text(v), "at most " + std::to_string(kMaxInstances));
+      error(ptr, "the range has too many values", short_dump(v), "at most " + std::to_string(kMaxInstances));
       return false;
     }
     for (long k = 0; k <= long(n); ++k) out.push_back(x[0] + double(k) * x[2]);
@@ -160,14 +154,14 @@ class Expander {
       for (std::size_t r = 0; r < p.size(); ++r) {
         const std::string rptr = ptr + "/" + std::to_string(r);
         if (!p[r].is_object() || p[r].empty()) {
-          error(rptr, "a row of a pattern is an object of variable values", short_text(p[r]), "{\"leg\": \"P1\", \"x\": 12.5}");
+          error(rptr, "a row of a pattern is an object of variable values", short_dump(p[r]), "{\"leg\": \"P1\", \"x\": 12.5}");
           return false;
         }
         Vars row;
         for (const auto& [k, v] : p[r].items()) {
           if (!identifier(k)) error(rptr + "/" + pointer_token(k), "bad pattern variable name", "\"" + k + "\"",
                                     "letters, digits and _, not starting with a digit");
-          else if (!v.is_number() && !v.is_string()) error(rptr + "/" + pointer_token(k), "a pattern value is a number or a string", short_text(v));
+          else if (!v.is_number() && !v.is_string()) error(rptr + "/" + pointer_token(k), "a pattern value is a number or a string", short_dump(v));
           else row.push_back({k, v});
         }
         if (row.size() != p[r].size()) return false;
@@ -177,7 +171,7 @@ class Expander {
       return !out.empty();
     }
     if (!p.is_object() || p.empty()) {
-      error(ptr, "a pattern's variables are an object (variable -> values) or a list of rows", short_text(p),
+      error(ptr, "a pattern's variables are an object (variable -> values) or a list of rows", short_dump(p),
             "{\"i\": \"1:4\"} or [{\"leg\": \"P1\"}, ...]");
       return false;
     }
