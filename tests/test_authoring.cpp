@@ -217,23 +217,9 @@ TEST(Channels, APointMassHasNoAttitude) {
 
 namespace {
 
-struct Cli {
-  int code;
-  std::string out, err;
-};
+using Cli = test::CliRun;
 
-Cli offdyn_cli(const std::string& args) {
-  static int calls = 0;
-  const std::string base = testing::TempDir() + "/authoring_" + std::to_string(getpid()) + "_" + std::to_string(++calls);
-  const int status = std::system((std::string(OFFDYN_BIN) + " " + args + " > " + base + ".out 2> " + base + ".err").c_str());
-  auto slurp = [](const std::string& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  return {WEXITSTATUS(status), slurp(base + ".out"), slurp(base + ".err")};
-}
+Cli offdyn_cli(const std::string& args) { return test::run_offdyn_cli(args); }
 
 std::string write_scene(const std::string& name, const std::string& text) {
   const std::string path = testing::TempDir() + "/" + name;

@@ -32,19 +32,12 @@ struct StepRun {
   }
 };
 
-std::string slurp(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string slurp(const std::string& p) { return offdyn::test::read_text(p); }
 
-int offdyn(const std::string& args, std::string& log) {
-  static int calls = 0;
-  const std::string file = testing::TempDir() + "/tutorial_" + std::to_string(getpid()) + "_" + std::to_string(++calls);
-  const int status = std::system((std::string(OFFDYN_BIN) + " " + args + " > " + file + " 2>&1").c_str());
-  log = slurp(file);
-  return WEXITSTATUS(status);
+int offdyn(const std::string& args, std::string& log) {  // stdout and stderr together
+  const offdyn::test::CliRun r = offdyn::test::run_offdyn_cli(args);
+  log = r.out + r.err;
+  return r.code;
 }
 
 StepRun run_step(const std::string& step, const std::string& case_name = "") {

@@ -1,6 +1,11 @@
 #include "tests/test_util.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <cstdio>
 
 #include "cli/setup.hpp"
@@ -45,6 +50,20 @@ std::string compile_errors(const std::string& text) {
   EXPECT_FALSE(diag.ok()) << "the scene compiled but should not have";
   EXPECT_EQ(m, nullptr);
   return diag.format("scene", SourceMap::build(text));
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+CliRun run_offdyn_cli(const std::string& args) {
+  static int calls = 0;  // ctest runs tests in parallel processes: files per process and call
+  const std::string base = testing::TempDir() + "/offdyn_run_" + std::to_string(getpid()) + "_" + std::to_string(++calls);
+  const int status = std::system((std::string(OFFDYN_BIN) + " " + args + " > " + base + ".out 2> " + base + ".err").c_str());
+  return {WEXITSTATUS(status), read_text(base + ".out"), read_text(base + ".err")};
 }
 
 Probe::Probe(const std::string& scene) : model(compile_ok(scene)) {

@@ -52,6 +52,17 @@ std::string run_stages(const Model& m, System& sys, std::vector<double>& y, doub
 std::vector<double> channel_value(System& sys, const std::string& name, double t,
                                   const std::vector<double>& y);
 
+// The whole text of a file ("" if it cannot be read).
+std::string read_text(const std::string& path);
+
+// The offdyn program run with `args` (a shell command line): its exit code,
+// stdout and stderr.
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+CliRun run_offdyn_cli(const std::string& args);
+
 // A compiled scene evaluated at its initial state (velocities may be set
 // after, each re-evaluating): its channels and the loads on its bodies.
 struct Probe {
