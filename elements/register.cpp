@@ -13,6 +13,7 @@ void register_elements(Registry& reg) {
   register_contact(reg);
   register_external_load(reg);
   register_shock_absorber(reg);
+  register_winch(reg);
   register_spherical_joint(reg);
   register_revolute_joint(reg);
   register_prismatic_joint(reg);

@@ -6,11 +6,15 @@
 // EA/L would grow without bound. An intermediate path point may be a sheave
 // with a radius (the rope is tangent to it and wraps r*theta) and a loss
 // (efficiency, or capstan friction T_high/T_low = exp(mu theta)); the loss
-// raises the tension on the side the rope runs to (rope_path.hpp).
+// raises the tension on the side the rope runs to (rope_path.hpp). A `winch`
+// may wind the rope's first end onto a drum (drum.hpp): the unstretched
+// length then also loses radius * angle, and the tension leaving the first
+// path point turns the drum back with the moment -T * radius about its axis.
 #include <cmath>
 #include <optional>
 #include <sstream>
 
+#include "elements/drum.hpp"
 #include "elements/elements.hpp"
 #include "elements/rope_path.hpp"
 #include "engine/model_builder.hpp"
@@ -20,7 +24,7 @@ namespace {
 
 constexpr int kMaxPath = 32;
 
-class Rope : public ForceElement {
+class Rope : public ForceElement, public DrumDriven {
  public:
   std::vector<PointRef> path;
   std::vector<double> parts;
@@ -30,6 +34,14 @@ class Rope : public ForceElement {
   double EA = 0, c = 0, length = 0;
   double floor = 0;  // min_length: the run stops when L reaches it
   const Motion* payout = nullptr;
+  const DrumLink* drum = nullptr;  // set by a winch (attach_drum)
+
+  // The state of one evaluation: the segments' ends and directions, the wraps, lengths and tensions.
+  struct Eval {
+    Vec3 A[kMaxPath], B[kMaxPath], e[kMaxPath];
+    double theta[kMaxPath], s[kMaxPath], sd[kMaxPath], Ts[kMaxPath];
+    double l = 0, ldot = 0, L = 0, elong = 0, T = 0;
+  };
 
   // The segments' ends A, B (path points, or tangent points on sheaves with a radius) and the wraps.
   void geometry(const EvalContext& ctx, Vec3* x, Vec3* A, Vec3* B, double* theta) const {
@@ -45,53 +57,75 @@ class Rope : public ForceElement {
     rope::wrap_sheaves(n, x, a, sheaves.data(), A, B, theta);
   }
 
-  void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
+  void evaluate(const EvalContext& ctx, Eval& ev) const {
     const int n = int(path.size());
-    Vec3 x[kMaxPath], A[kMaxPath], B[kMaxPath], vA[kMaxPath], vB[kMaxPath], e[kMaxPath];
-    double theta[kMaxPath], s[kMaxPath], sd[kMaxPath];
-    geometry(ctx, x, A, B, theta);
+    Vec3 x[kMaxPath], vA[kMaxPath], vB[kMaxPath];
+    geometry(ctx, x, ev.A, ev.B, ev.theta);
     for (int j = 0; j + 1 < n; ++j)
       if (rounded) {  // the tangent points as material points (the run speeds; l' by rounded_rate)
-        vA[j] = ctx.velocity_at(path[j].body, A[j]), vB[j] = ctx.velocity_at(path[j + 1].body, B[j]);
+        vA[j] = ctx.velocity_at(path[j].body, ev.A[j]), vB[j] = ctx.velocity_at(path[j + 1].body, ev.B[j]);
       } else {
         vA[j] = ctx.velocity(path[j]), vB[j] = ctx.velocity(path[j + 1]);
       }
     double l = 0, ldot = 0;
     for (int j = 0; j + 1 < n; ++j) {
-      const Vec3 d = B[j] - A[j];
-      s[j] = d.norm();
-      e[j] = s[j] > 1e-12 ? Vec3(d / s[j]) : Vec3::Zero();
-      sd[j] = e[j].dot(vB[j] - vA[j]);
-      l += parts[j] * s[j];
-      ldot += parts[j] * sd[j];
+      const Vec3 d = ev.B[j] - ev.A[j];
+      ev.s[j] = d.norm();
+      ev.e[j] = ev.s[j] > 1e-12 ? Vec3(d / ev.s[j]) : Vec3::Zero();
+      ev.sd[j] = ev.e[j].dot(vB[j] - vA[j]);
+      l += parts[j] * ev.s[j];
+      ldot += parts[j] * ev.sd[j];
     }
     if (rounded) {
-      for (int i = 1; i + 1 < n; ++i) l += sheaves[i].radius * theta[i];
+      for (int i = 1; i + 1 < n; ++i) l += sheaves[i].radius * ev.theta[i];
       ldot = rounded_rate(ctx, x);
     }
     ScalarSample p;
     if (payout) p = payout->scalar(ctx.t);
-    const double L = length + p.value;
-    const double elong = l - L, elong_rate = ldot - p.rate;
+    double L = length + p.value, Ldot = p.rate;
+    if (drum) L -= drum->radius * drum->angle(ctx), Ldot -= drum->radius * drum->speed(ctx);
+    const double elong = l - L, elong_rate = ldot - Ldot;
     double T = 0;
     if (elong > 0 && L > 0) T = std::max(0.0, EA * elong / L + c * elong_rate);
     if (L <= 0 && l > 0) T = 0;  // fully hauled in: fault() stops the run before (min_length > 0)
-    double Ts[kMaxPath];  // tension of each segment
-    for (int j = 0; j + 1 < n; ++j) Ts[j] = T;
-    if (lossy && T > 0) segment_tensions(n, T, l, e, s, sd, theta, Ts);
+    for (int j = 0; j + 1 < n; ++j) ev.Ts[j] = T;
+    if (lossy && T > 0) segment_tensions(n, T, l, ev.e, ev.s, ev.sd, ev.theta, ev.Ts);
+    ev.l = l, ev.ldot = ldot, ev.L = L, ev.elong = elong, ev.T = T;
+  }
+
+  void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
+    const int n = int(path.size());
+    Eval ev;
+    evaluate(ctx, ev);
     for (int j = 0; j + 1 < n; ++j) {
-      const Vec3 F = parts[j] * Ts[j] * e[j];  // pulls the segment's ends together
-      loads.force_at(path[j].body, F, A[j], ctx.body(path[j].body).r);
-      loads.force_at(path[j + 1].body, -F, B[j], ctx.body(path[j + 1].body).r);
+      const Vec3 F = parts[j] * ev.Ts[j] * ev.e[j];  // pulls the segment's ends together
+      loads.force_at(path[j].body, F, ev.A[j], ctx.body(path[j].body).r);
+      loads.force_at(path[j + 1].body, -F, ev.B[j], ctx.body(path[j + 1].body).r);
     }
-    const Vec3 F_last = -parts[n - 2] * Ts[n - 2] * e[n - 2];
+    // The rope leaves the drum tangentially: its pull at the first path point
+    // (the drum's centre) plus the moment -T r about the drum's axis.
+    if (drum) loads.moment(drum->drum, -ev.Ts[0] * drum->radius * drum->axis(ctx));
+    const Vec3 F_last = -parts[n - 2] * ev.Ts[n - 2] * ev.e[n - 2];
     out[0] = F_last.x(), out[1] = F_last.y(), out[2] = F_last.z();
-    out[3] = T;
-    out[4] = elong;
-    out[5] = l;
-    out[6] = L;
-    out[7] = L > 0 ? EA / L : 0;
-    for (int j = 0; j + 1 < n; ++j) out[8 + j] = Ts[j];
+    out[3] = ev.T;
+    out[4] = ev.elong;
+    out[5] = ev.l;
+    out[6] = ev.L;
+    out[7] = ev.L > 0 ? EA / ev.L : 0;
+    for (int j = 0; j + 1 < n; ++j) out[8 + j] = ev.Ts[j];
+  }
+  std::string attach_drum(const DrumLink* link) override {
+    if (drum) return "rope '" + name + "' is already wound on the drum of '" + drum->owner->name + "'";
+    if (parts[0] != 1)
+      return "rope '" + name + "' leaves its first path point in " + std::to_string(parts[0]) +
+             " falls: a drum pays out one (reeve the falls further along the path)";
+    drum = link;
+    return {};
+  }
+  double drum_tension(const EvalContext& ctx) const override {
+    Eval ev;
+    evaluate(ctx, ev);
+    return ev.Ts[0];
   }
   // Tensions of lossy sheaves: the ratios over each sheave (rope_path.hpp),
   // scaled so that their mean over the rope's length, weighted by each
@@ -181,7 +215,7 @@ class Rope : public ForceElement {
   }
   int switch_count() const override { return 1; }
   void switches(const EvalContext& ctx, double* g) const override {  // taut / slack
-    g[0] = path_length(ctx) - (length + (payout ? payout->scalar(ctx.t).value : 0.0));
+    g[0] = path_length(ctx) - unstretched(ctx);
   }
   std::vector<ChannelSpec> channels() const override {
     return {{"force", 3, "N", "force of the rope on its last path point, world"},
@@ -198,27 +232,34 @@ class Rope : public ForceElement {
   std::vector<StiffnessEstimate> stiffness() const override { return springs(std::max(unstretched(0), floor)); }
   // During the run: at the current unstretched length (never below the floor).
   std::vector<StiffnessEstimate> stiffness_at(const EvalContext& ctx) const override {
-    return springs(std::max(unstretched(ctx.t), floor));
+    return springs(std::max(unstretched(ctx), floor));
   }
   std::string fault(const EvalContext& ctx) const override {
-    const double L = unstretched(ctx.t);
+    const double L = unstretched(ctx);
     if (L > floor) return {};
     std::ostringstream m;
     m << "rope '" << name << "' hauled in to its floor at t = " << ctx.t << " s: unstretched length L = " << L
       << " m <= min_length = " << floor << " m (length " << length << " m + payout " << L - length
-      << " m; EA/L grows without bound there)";
+      << (drum ? " m wound off and on the drum" : " m") << "; EA/L grows without bound there)";
     return m.str();
   }
   double unstretched(double t) const { return length + (payout ? payout->scalar(t).value : 0.0); }
+  double unstretched(const EvalContext& ctx) const {
+    return unstretched(ctx.t) - (drum ? drum->radius * drum->angle(ctx) : 0.0);
+  }
   std::vector<StiffnessEstimate> springs(double L) const {
     std::vector<StiffnessEstimate> s;
     for (std::size_t i = 0; i + 1 < path.size(); ++i)
       s.push_back({parts[i] * parts[i] * EA / L, parts[i] * parts[i] * c, path[i].body, path[i + 1].body});
+    // The drum turning against the rope: EA/L r^2 about its axis.
+    if (drum) s.push_back({EA / L * drum->radius * drum->radius, c * drum->radius * drum->radius, drum->frame,
+                           drum->drum, true});
     return s;
   }
   std::vector<int> bodies() const override {
     std::vector<int> b;
     for (const auto& p : path) b.push_back(p.body);
+    if (drum) b.push_back(drum->frame), b.push_back(drum->drum);
     return b;
   }
 };

@@ -44,6 +44,10 @@ class EvalContext {
   // measure displacements since then (a contact's sticking friction);
   // nullptr in dynamic stages and outside stages.
   const BodyKin* stage_start = nullptr;
+  // The elements' history (internal) variables as last committed
+  // (ForceElement::history_size); an element reads its own at
+  // history + history_offset. Null where the model has none.
+  const double* history = nullptr;
 
  private:
   const BodyKin* kin_;
@@ -185,6 +189,17 @@ class ForceElement {
   // limit, so that it slides), else empty. run_stages adds it to a converged
   // stage's notes and to a failed stage's message.
   virtual std::string static_note(const EvalContext& ctx) const { return {}; }
+  // History (internal) variables: state that an element carries from step to
+  // step besides the bodies' (a plastic curvature, a drum's turns counted
+  // past +-pi). apply() reads them (ctx.history + history_offset) but never
+  // writes them: they change only in commit(), which the solvers call once
+  // per accepted step and per converged static load step, never inside a
+  // rejected step or a Newton iteration (System::commit). init_history()
+  // gives their values at the initial state.
+  virtual int history_size() const { return 0; }
+  virtual void init_history(const EvalContext& ctx, double* h) const {}
+  virtual void commit(const EvalContext& ctx, double* h) const {}
+  int history_offset = 0;  // into the history array, set by the model's layout
 
   std::string name;
   std::string type;

@@ -48,9 +48,10 @@ LocalDifferences::LocalDifferences(const Model& model) : model_(model) {
   for (int i = 0; i < 3; ++i) turn_[i] = Eigen::AngleAxisd(kRotation, Vec3::Unit(i)).toRotationMatrix();
 }
 
-void LocalDifferences::set_kinematics(const BodyKin* kin, const BodyKin* stage_start) {
+void LocalDifferences::set_kinematics(const BodyKin* kin, const BodyKin* stage_start, const double* history) {
   std::copy(kin, kin + kin_.size(), kin_.begin());
   stage_start_ = stage_start;
+  history_ = history;
 }
 
 void LocalDifferences::element(int e, double t, double gravity_scale, JacobianSink& sink, BodyLoad* base) {
@@ -65,6 +66,7 @@ void LocalDifferences::apply_element(int e, double t, double g, const double*) {
   EvalContext ctx(t, kin_.data());
   ctx.gravity_scale = g;
   ctx.stage_start = stage_start_;
+  ctx.history = history_;
   Loads loads(loads_.data());
   model_.forces[e]->apply(ctx, loads, outputs_.data() + model_.force_output_offset[e]);
 }

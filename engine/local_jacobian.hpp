@@ -21,7 +21,7 @@ class LocalDifferences {
   explicit LocalDifferences(const Model& model);
   // The kinematics (all bodies) that the next calls take derivatives at,
   // and those at the start of a static stage (EvalContext::stage_start).
-  void set_kinematics(const BodyKin* kin, const BodyKin* stage_start = nullptr);
+  void set_kinematics(const BodyKin* kin, const BodyKin* stage_start = nullptr, const double* history = nullptr);
   // Element e (model.forces[e]): its blocks go to sink, its loads at the
   // kinematics are added to base (per body).
   void element(int e, double t, double gravity_scale, JacobianSink& sink, BodyLoad* base);
@@ -39,6 +39,7 @@ class LocalDifferences {
 
  private:
   const BodyKin* stage_start_ = nullptr;
+  const double* history_ = nullptr;  // the elements' history variables (EvalContext::history)
   // The loads of one element or joint at kin_, added into loads_.
   using Evaluate = void (LocalDifferences::*)(int, double, double, const double*);
   struct Plan {

@@ -78,6 +78,7 @@ struct Model {
   ConstraintSettings constraint_settings;
   int output_size = 0;
   int state_size = 0;
+  int history_size = 0;  // the elements' history variables (ForceElement::history_size), all together
   std::vector<Channel> channels;  // every channel the model can output
   std::vector<Stage> stages;
   double output_dt = 0.01;

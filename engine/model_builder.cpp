@@ -184,6 +184,18 @@ const Constraint* ModelBuilder::constraint(const std::string& name, const std::s
   return nullptr;
 }
 
+ForceElement* ModelBuilder::force(const std::string& name, const std::string& ptr, const std::string& what) {
+  std::vector<std::string> names;
+  for (const auto& f : model_.forces) {
+    if (f->name == name) return f.get();
+    names.push_back(f->name);
+  }
+  if (failed(name)) return nullptr;
+  diag_.error(ptr, "no " + what + " named '" + name + "' listed before this entry in \"forces\"", "\"" + name + "\"",
+              names.empty() ? "the name of a " + what + " listed before it" : suggestion(name, names));
+  return nullptr;
+}
+
 std::filesystem::path ModelBuilder::resolve_file(const std::string& name) const {
   std::filesystem::path p(name);
   return p.is_absolute() ? p : base_dir_ / p;

@@ -49,6 +49,9 @@ class ModelBuilder {
   void add_constraint(std::unique_ptr<Constraint> c);
   // A joint built earlier, by name; reports a dangling name at `ptr`.
   const Constraint* constraint(const std::string& name, const std::string& ptr);
+  // A force element built earlier (listed before in "forces"), by name;
+  // reports a dangling name at `ptr` (what: "rope", for the message).
+  ForceElement* force(const std::string& name, const std::string& ptr, const std::string& what);
 
   // Names of scene items whose entries had errors: a reference to one (or to
   // its parts, "pipe.3") is not reported again, the cause was (one error per cause).

@@ -168,7 +168,10 @@ void layout(Model& m, Diagnostics& diag) {
   }
   add_body_channels(m);
   m.output_size = 0;
+  m.history_size = 0;
   for (const auto& f : m.forces) {
+    f->history_offset = m.history_size;
+    m.history_size += f->history_size();
     m.force_output_offset.push_back(m.output_size);
     for (const auto& c : f->channels()) {
       m.channels.push_back({f->name + "." + c.quantity, c.size, c.unit, Channel::Source::Element,

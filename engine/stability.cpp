@@ -59,7 +59,7 @@ StabilityWatch::StabilityWatch(const Model& model, double bound) : model_(model)
 
 std::optional<StabilityLimit> StabilityWatch::fastest(System& sys, double t, const double* y) {
   sys.update_kinematics(t, y);
-  const EvalContext ctx(t, sys.workspace().kin.data());
+  const EvalContext ctx = sys.context(t);
   std::optional<StabilityLimit> worst;
   for (const auto& f : model_.forces)
     for (const auto& s : f->stiffness_at(ctx)) {

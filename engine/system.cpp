@@ -13,6 +13,7 @@ System::System(const Model& model) : model_(model) {
   ws_.kin.resize(model.bodies.size());
   ws_.loads.resize(model.bodies.size());
   ws_.outputs.assign(model.output_size, 0.0);
+  ws_.history.assign(model.history_size, 0.0);
   ydot_scratch_.assign(model.state_size, 0.0);
   uoff_.assign(model.bodies.size(), -1);
   for (std::size_t b = 0; b < model.bodies.size(); ++b)
@@ -38,6 +39,23 @@ System::System(const Model& model) : model_(model) {
     const int nu = constraints_->velocity_size();
     u_.assign(nu, 0.0), acc_.assign(nu, 0.0), du_.assign(nu, 0.0), res_.assign(constraints_->rows(), 0.0);
   }
+  if (has_history()) reset_history(0.0, initial_state().data());
+}
+
+void System::reset_history(double t, const double* y) {
+  if (!has_history()) return;
+  kinematics(t, y);
+  const EvalContext ctx = context(t);
+  for (const auto& f : model_.forces)
+    if (f->history_size() > 0) f->init_history(ctx, ws_.history.data() + f->history_offset);
+}
+
+void System::commit(double t, const double* y) {
+  if (!has_history()) return;
+  kinematics(t, y);
+  const EvalContext ctx = context(t);  // reads the history before any element's commit changes it
+  for (const auto& f : model_.forces)
+    if (f->history_size() > 0) f->commit(ctx, ws_.history.data() + f->history_offset);
 }
 
 void System::gather_velocities(const double* y) { get_velocities(y, u_.data()); }
@@ -135,9 +153,7 @@ void System::apply_loads(double t) {
     ws_.loads[i].force = b.dynamic() ? Vec3(gravity_scale_ * b.mass * model_.gravity) : Vec3::Zero();
     ws_.loads[i].moment.setZero();
   }
-  EvalContext ctx(t, ws_.kin.data());
-  ctx.gravity_scale = gravity_scale_;
-  ctx.stage_start = stage_start();
+  const EvalContext ctx = context(t);
   Loads loads(ws_.loads.data());
   for (std::size_t e = 0; e < model_.forces.size(); ++e)
     if (!skip_analytic_ || !model_.forces[e]->has_jacobian())
@@ -181,9 +197,7 @@ void System::load_all_jacobians(double t, const double* y, const double* lambda,
 
 void System::load_blocks(double t, const double* y, const double* lambda, bool all, JacobianSink& out) {
   kinematics(t, y);
-  EvalContext ctx(t, ws_.kin.data());
-  ctx.gravity_scale = gravity_scale_;
-  ctx.stage_start = stage_start();
+  const EvalContext ctx = context(t);
   for (BodyLoad& l : jac_loads_) l = BodyLoad{};
   Loads loads(jac_loads_.data());
   ToVelocityCoordinates conv(model_, ws_.kin.data(), out);
@@ -195,7 +209,7 @@ void System::load_blocks(double t, const double* y, const double* lambda, bool a
     f.jacobian(ctx, sum);
   }
   if (all) {
-    local_->set_kinematics(ws_.kin.data(), stage_start());
+    local_->set_kinematics(ws_.kin.data(), stage_start(), ctx.history);
     for (int e : local_elements_) local_->element(e, t, gravity_scale_, sum, jac_loads_.data());
     if (constraints_) {
       constraints_->evaluate(ctx);
@@ -241,7 +255,7 @@ Mat6 block_inverse(const Mat6& M) {
 void System::compute_added_mass(double t, bool invert, bool jointed_only, bool blocks) {
   std::fill(added_used_.begin(), added_used_.end(), 0);
   std::fill(unformed_.begin(), unformed_.end(), 0);
-  const EvalContext ctx(t, ws_.kin.data());
+  const EvalContext ctx = context(t);
   AddedMass am(added_world_.data(), added_body_.data(), added_used_.data());
   for (const ForceElement* e : added_elements_) e->added_mass(ctx, am);
   for (std::size_t b = 0; b < model_.bodies.size(); ++b) {

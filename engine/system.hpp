@@ -16,6 +16,7 @@ struct Workspace {
   std::vector<BodyKin> kin;
   std::vector<BodyLoad> loads;
   std::vector<double> outputs;  // element channels of the last evaluation
+  std::vector<double> history;  // the elements' history variables as last committed
 };
 
 class System {
@@ -111,6 +112,25 @@ class System {
   // Ma of body b in velocity coordinates at the last evaluation; nullptr where it has none.
   const Mat6* added_mass_block(int b) const {
     return !added_used_.empty() && added_used_[b] && !unformed_[b] ? &added_u_[b] : nullptr;
+  }
+
+  // History variables (ForceElement::history_size). commit: the step to
+  // (t, y) is accepted (or a static load step converged there): each element
+  // with history updates it from that state. The solvers call it once per
+  // accepted step, after its checks; never for a rejected step or inside a
+  // Newton iteration. reset_history: their values at (t, y), the start of a
+  // run (the constructor calls it at the initial state).
+  void commit(double t, const double* y);
+  void reset_history(double t, const double* y);
+  bool has_history() const { return model_.history_size > 0; }
+  // The context the elements are evaluated in at time t: the kinematics of
+  // the last evaluation, the gravity scale, the stage start and the history.
+  EvalContext context(double t) const {
+    EvalContext ctx(t, ws_.kin.data());
+    ctx.gravity_scale = gravity_scale_;
+    ctx.stage_start = stage_start();
+    ctx.history = ws_.history.empty() ? nullptr : ws_.history.data();
+    return ctx;
   }
 
   const Model& model() const { return model_; }

@@ -24,7 +24,7 @@ int System::switch_count() const {
 
 void System::switches(double t, const double* y, double* g) {
   kinematics(t, y);
-  const EvalContext ctx(t, ws_.kin.data());
+  const EvalContext ctx = context(t);
   for (const auto& f : model_.forces) {
     f->switches(ctx, g);
     g += f->switch_count();
@@ -47,8 +47,7 @@ std::pair<double, double> System::constraint_residual(double t, const double* y)
 }
 
 std::string System::fault() const {
-  EvalContext ctx(kin_t_, ws_.kin.data());
-  ctx.stage_start = stage_start();
+  const EvalContext ctx = context(kin_t_);
   for (const auto& f : model_.forces) {
     std::string m = f->fault(ctx);
     if (!m.empty()) return m;
@@ -164,9 +163,7 @@ std::vector<std::string> System::static_notes(double t, const double* y) {
   std::vector<std::string> out;
   if (!in_static_stage_) return out;
   kinematics(t, y);
-  EvalContext ctx(t, ws_.kin.data());
-  ctx.gravity_scale = gravity_scale_;
-  ctx.stage_start = stage_start();
+  const EvalContext ctx = context(t);
   for (const auto& f : model_.forces)
     if (std::string n = f->static_note(ctx); !n.empty()) out.push_back(std::move(n));
   return out;

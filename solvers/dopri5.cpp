@@ -101,6 +101,7 @@ class Dopri5 : public Integrator {
       }
       y.swap(y1_);
       sys.project(t_new, y.data());
+      sys.commit(t_new, y.data());  // accepted: history variables move on (the outputs above read the old ones)
       k1_.swap(k7_);  // FSAL
       if (sys.has_constraints()) sys.rhs(t_new, y.data(), k1_.data());  // projection moved y
       t = t_new;

@@ -341,6 +341,7 @@ class GeneralizedAlpha : public Integrator {
       diverged_ = true;
       return false;
     }
+    sys.commit(t1, y.data());  // accepted: history variables move on
     return true;
   }
 

@@ -351,6 +351,10 @@ class Idas : public Integrator {
                                    std::to_string(tret) + " s: " + bad};
         break;
       }
+      // History variables move on at the output times (IDA_NORMAL steps
+      // internally between them): an element with history whose law needs
+      // every internal step committed wants rk4, dopri5 or generalized_alpha.
+      sys.commit(times[j], y.data());
       sink.sample(times[j], y.data());
       closure(times[j]);
     }

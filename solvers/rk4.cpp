@@ -49,6 +49,7 @@ class Rk4 : public Integrator {
           m << what << " at t = " << t + h << " s (step " << stats.steps << ", dt = " << h << "): " << bad;
           return {false, t + h, m.str()};
         }
+        sys.commit(t + h, y.data());  // the step is accepted: history variables move on
       }
       sink.sample(times[j], y.data());
     }

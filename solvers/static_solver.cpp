@@ -87,6 +87,7 @@ StaticResult StaticNewton::solve(System& sys, std::vector<double>& y, double& t)
       if (ConstraintSolver* cs = sys.constraint_solver()) cs->scale_offsets(0);  // report the true gaps
       return res;
     }
+    sys.commit(ts, y.data());  // the load step converged: history variables move on
   }
   sys.set_gravity_scale(1.0);
   check_stability(sys, y, t0 + time, res);
