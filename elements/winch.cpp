@@ -60,19 +60,29 @@ class Winch : public ForceElement {
             {"tension", 1, "N", "rope tension where it leaves the drum"}};
   }
   std::vector<int> bodies() const override { return {link.frame, link.drum}; }
-  int history_size() const override { return 2; }  // the angle over all turns, and the raw angle, at the last commit
-  void init_history(const EvalContext& ctx, double* h) const override { h[0] = 0, h[1] = link.raw_angle(ctx); }
+  // The angle over all turns, the raw angle and the time, at the last commit.
+  int history_size() const override { return 3; }
+  void init_history(const EvalContext& ctx, double* h) const override {
+    h[0] = 0, h[1] = link.raw_angle(ctx), h[2] = ctx.t;
+  }
   void commit(const EvalContext& ctx, double* h) const override {
     h[0] = link.angle(ctx);
     h[1] = link.raw_angle(ctx);
+    h[2] = ctx.t;
   }
+  // The turn since the last commit, from the raw angles, cannot tell a turn
+  // of more than pi from one the other way; the drum's speed times the time
+  // since then can. Either beyond kMaxTurnPerStep stops the run.
   std::string fault(const EvalContext& ctx) const override {
     if (!ctx.history) return {};
-    const double turn = DrumLink::wrap(link.raw_angle(ctx) - ctx.history[history_offset + 1]);
-    if (std::abs(turn) <= kMaxTurnPerStep) return {};
+    const double* h = ctx.history + history_offset;
+    const double turn = DrumLink::wrap(link.raw_angle(ctx) - h[1]);
+    const double swept = std::abs(link.speed(ctx)) * (ctx.t - h[2]);
+    if (std::abs(turn) <= kMaxTurnPerStep && swept <= kMaxTurnPerStep) return {};
     std::ostringstream m;
-    m << "winch '" << name << "': the drum turned " << turn << " rad within one step at t = " << ctx.t
-      << " s (more than " << kMaxTurnPerStep << " rad cannot be counted in turns); take smaller steps";
+    m << "winch '" << name << "': the drum turned about " << std::max(std::abs(turn), swept)
+      << " rad within one step at t = " << ctx.t << " s (speed " << link.speed(ctx) << " rad/s; more than "
+      << kMaxTurnPerStep << " rad per step cannot be counted in turns); take smaller steps";
     return m.str();
   }
 };

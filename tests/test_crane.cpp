@@ -19,10 +19,15 @@ struct ChannelLog : OutputSink {
   std::vector<std::string> names;
   std::vector<double> t;
   std::map<std::string, std::vector<double>> v;  // first component of each channel
+  std::map<std::string, std::vector<double>> z;  // the z component of vector channels
   void sample(double time, const double* state) override {
     std::vector<double> y(state, state + sys->size());
     t.push_back(time);
-    for (const auto& n : names) v[n].push_back(test::channel_value(*sys, n, time, y)[0]);
+    for (const auto& n : names) {
+      const std::vector<double> c = test::channel_value(*sys, n, time, y);
+      v[n].push_back(c[0]);
+      if (c.size() == 3) z[n].push_back(c[2]);
+    }
   }
   double max(const std::string& n) const {
     double m = -1e300;
@@ -134,11 +139,12 @@ TEST(Winch, ConstantTorqueLiftsAtTheRigidBodyAcceleration) {
   auto run1 = run(winch_scene("30000", 2.0, R"({ "type": "rk4", "dt": 2e-4 })"),
                   {"load.position", "w.angle", "w.speed", "hoist.unstretched_length", "w.tension"});
   ASSERT_EQ(run1->error, "");
-  const double z0 = test::channel_value(*run1->sys, "load.position", 0, run1->sys->initial_state())[2];
+  const double z0 = run1->log.z.at("load.position").front();  // after the statics (the rope stretched)
   const double z_end = test::channel_value(*run1->sys, "load.position", run1->t, run1->y)[2];
   const double theta = test::channel_value(*run1->sys, "w.angle", run1->t, run1->y)[0];
-  // Rise: 1/2 a t^2 (1e-3: the static stretch released by the change of tension, m a L / EA, and its decay).
-  EXPECT_NEAR(z_end - z0, 0.5 * a * 4, 1e-3 * 0.5 * a * 4);
+  // Rise: 1/2 a t^2; 1e-4: the rope's stretch changes by m (g + a) (L0 - r theta) / EA - m g L0 / EA
+  // = -0.3 mm as the tension grows and the rope shortens, and the damped ring of the step in tension.
+  EXPECT_NEAR(z_end - z0, 0.5 * a * 4, 1e-4 * 0.5 * a * 4);
   // The drum turned many times: the angle counts every turn, and the rope's
   // length lost r theta (the rise is r theta less the change of stretch).
   EXPECT_GT(theta, 4 * M_PI);
@@ -181,6 +187,39 @@ TEST(Winch, FallingTorqueSpeedLineGivesTheTerminalSpeed) {
   EXPECT_NEAR(test::channel_value(*rr->sys, "w.speed", rr->t, rr->y)[0], w_star, 1e-4 * w_star);
   const double v_hook = w_star * r * (1 + m * g / 2e8);
   EXPECT_NEAR(test::channel_value(*rr->sys, "load.velocity", rr->t, rr->y)[2], v_hook, 1e-5 * v_hook);
+}
+
+// The brake: a regularised Coulomb brake B tanh(w / w_e) holding a hanging
+// load against a free motor lets the drum creep where B tanh(w / w_e) =
+// m g r: w = -w_e atanh(m g r / B) (paying out). Tolerance 1e-4: the
+// approach has time constant (J + m r^2) w_e / (B (1 - (m g r / B)^2)), well
+// under the 3 s run.
+TEST(Winch, BrakeHoldsTheLoadAtItsRegularisedCreepSpeed) {
+  std::string scene = winch_scene("0", 3.0, R"({ "type": "generalized_alpha", "dt": 2e-3 })");
+  scene.replace(scene.find(R"("torque": 0)"), 11, R"("torque": 0, "brake_torque": 30000, "brake_velocity": 0.05)");
+  auto r = run(scene, {"w.speed"});
+  ASSERT_EQ(r->error, "");
+  const double w = -0.05 * std::atanh(5000 * g * 0.4 / 30000);
+  EXPECT_NEAR(test::channel_value(*r->sys, "w.speed", r->t, r->y)[0], w, 1e-4 * std::abs(w));
+}
+
+// A drum that turns more than 0.75 pi within one step cannot have its
+// turns counted: the run stops (exit 3) and says so, instead of losing a
+// turn. (60 rad/s for 0.05 s: 3 rad; rk4's linearised quaternion update
+// turns the state by less, so the speed catches it, not the raw angle.)
+TEST(Winch, TooLargeATurnPerStepStopsTheRun) {
+  const std::string scene = R"({
+    "bodies": [ { "name": "ground", "type": "ground", "markers": { "tip": [0, 0, 20] } },
+                { "name": "drum", "type": "rigid", "mass": 2000, "inertia": [300, 300, 500],
+                  "position": [-5, 0, 20], "angular_velocity": [0, 0, 60] },
+                { "name": "load", "type": "point_mass", "mass": 5000, "position": [0, 0, 0] } ],
+    "forces": [ { "name": "hoist", "type": "rope", "path": ["drum", "ground.tip", "load"], "EA": 2e8, "length": 60 },
+                { "name": "w", "type": "winch", "rope": "hoist", "joint": "hinge", "radius": 0.4 } ],
+    "joints": [ { "name": "hinge", "type": "revolute", "body1": "ground", "body2": "drum", "axis": [0, 0, 1] } ],
+    "analysis": [ { "type": "dynamic", "t_end": 1, "solver": { "type": "rk4", "dt": 0.05 } } ],
+    "output": { "dt": 0.05 } })";
+  auto r = run(scene, {});
+  EXPECT_NE(r->error.find("within one step"), std::string::npos) << r->error;
 }
 
 // Bad winch entries: every problem at its pointer.
