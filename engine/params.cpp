@@ -1,5 +1,7 @@
 #include "engine/params.hpp"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -130,6 +132,23 @@ const ParamSpec* ParamReader::spec(const std::string& key) const {
   return nullptr;
 }
 
+namespace {
+// Magnitudes beyond any offshore structure, by unit: a slip of the exponent
+// (1e30 for 1e3), not a model. Rejected before any work rather than run
+// into a stiff or ill-conditioned system that fails hours later.
+struct Plausible {
+  double limit;
+  const char* why;
+};
+Plausible plausible(const std::string& unit) {
+  if (unit == "kg") return {1e10, "the largest ships displace about 6e8 kg"};
+  if (unit == "kg m^2") return {1e17, "a 400 m hull of 6e8 kg has about 1e13 kg m^2"};
+  if (unit == "m") return {1e7, "10 000 km"};
+  if (unit == "s") return {1e9, "about 30 years"};
+  return {1e20, "beyond any force, stiffness or modulus of a structure"};
+}
+}  // namespace
+
 bool ParamReader::check_number(const ParamSpec& s, const json& v, const std::string& p,
                                double& out) const {
   std::string err;
@@ -144,6 +163,13 @@ bool ParamReader::check_number(const ParamSpec& s, const json& v, const std::str
   const bool below = s.min_exclusive ? !(out > s.min) : !(out >= s.min);
   if (below || out > s.max) {
     if (!quiet_) diag_->error(p, "value out of range", short_dump(v), type_description(s));
+    return false;
+  }
+  if (const Plausible q = plausible(s.unit); std::abs(out) > q.limit) {
+    char expected[160];
+    std::snprintf(expected, sizeof expected, "|value| <= %g%s%s (%s)", q.limit, s.unit.empty() ? "" : " ",
+                  s.unit.c_str(), q.why);
+    if (!quiet_) diag_->error(p, "absurd magnitude", short_dump(v), expected);
     return false;
   }
   return true;
