@@ -81,6 +81,27 @@ std::unique_ptr<Model> prepare(const Common& c, const Registry& reg, const Scene
   return model;
 }
 
+// Every configuration of a scene compiled (the base scene and each case,
+// or only `only_case` when given): the report of their problems, one line
+// per cause, empty when all compile. `first` receives the first
+// configuration's model (validate --channels lists it).
+std::string check_cases(const Registry& reg, const SceneFile& scene, const std::string& file,
+                        const std::string& only_case, std::size_t* count = nullptr,
+                        std::unique_ptr<Model>* first = nullptr) {
+  std::vector<std::string> cases = {only_case};
+  if (only_case.empty() && scene.doc.contains("cases") && scene.doc["cases"].is_object())
+    for (const auto& [k, v] : scene.doc["cases"].items()) cases.push_back(k);
+  std::vector<std::pair<std::string, Diagnostics>> runs;
+  for (const auto& c : cases) {
+    runs.push_back({c, Diagnostics()});
+    auto model = compile_case(reg, scene, c, {}, runs.back().second);
+    if (first && c == cases.front()) *first = std::move(model);
+  }
+  if (count) *count = cases.size();
+  // A problem of the base scene shows in every case: written once, naming where it occurs.
+  return format_by_case(runs, file, scene.map);
+}
+
 // `validate --channels`: the channels grouped by the object that outputs them, with units.
 void list_channels(const Model& model, std::ostream& out) {
   std::vector<std::string> objects;
@@ -155,6 +176,9 @@ int run_cli(int argc, char** argv) {
   run->add_flag("--quiet,-q", quiet, "no progress report");
   bool force = false;
   run->add_flag("--force", force, "run even if the fixed time step is above the stability limit");
+  double max_wall = 0;
+  run->add_option("--max-wall", max_wall, "stop after this many seconds of wall-clock time (exit 3, results kept)")
+      ->check(CLI::PositiveNumber);
   bool strict = false;
   run->add_flag("--strict", strict, "fail (exit 3) where a stage ends with a warning: an unstable or "
                 "unchecked static equilibrium, a part nothing holds");
@@ -260,21 +284,14 @@ int run_cli(int argc, char** argv) {
       std::cout << doc.dump(2) << '\n';
       return kOk;
     }
-    std::vector<std::string> cases = {val_c.case_name};
-    if (val_c.case_name.empty() && scene.doc.contains("cases") && scene.doc["cases"].is_object())
-      for (const auto& [k, v] : scene.doc["cases"].items()) cases.push_back(k);
-    std::vector<std::pair<std::string, Diagnostics>> runs;
-    for (const auto& c : cases) {
-      runs.push_back({c, Diagnostics()});
-      auto model = compile_case(reg, scene, c, {}, runs.back().second);
-      if (model && channels && c == cases.front()) list_channels(*model, std::cout);
-    }
-    // A problem of the base scene shows in every case: written once, naming where it occurs.
-    const std::string report = format_by_case(runs, val_c.scene, scene.map);
+    std::size_t count = 0;
+    std::unique_ptr<Model> first;
+    const std::string report = check_cases(reg, scene, val_c.scene, val_c.case_name, &count, &first);
+    if (first && channels) list_channels(*first, std::cout);
     std::cerr << report;
     if (report.empty())
-      std::cerr << "offdyn: " << val_c.scene << " is valid (" << cases.size()
-                << (cases.size() == 1 ? " configuration" : " configurations, base and cases") << ")\n";
+      std::cerr << "offdyn: " << val_c.scene << " is valid (" << count
+                << (count == 1 ? " configuration" : " configurations, base and cases") << ")\n";
     return report.empty() ? kOk : kInvalid;
   }
 
@@ -332,12 +349,18 @@ int run_cli(int argc, char** argv) {
   }
   if (dt > 0) o.dt = dt;
   if (t_end >= 0) o.t_end = t_end;
+  // A scene with a broken case is a broken scene, whichever case is run (as validate says).
+  if (const std::string report = check_cases(reg, scene, run_c.scene, ""); !report.empty()) {
+    std::cerr << report << "offdyn: the scene has problems (above); nothing was run\n";
+    return kInvalid;
+  }
   auto model = prepare(run_c, reg, scene, run_c.case_name, o);
   if (!model) return kInvalid;
   RunOptions opt;
   opt.quiet = quiet;
   opt.force = force;
   opt.strict = strict;
+  opt.max_wall = max_wall;
   opt.scene_file = run_c.scene;
   opt.case_name = run_c.case_name;
   opt.out_dir = out_dir.empty() ? std::filesystem::path("results") /

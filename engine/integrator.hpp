@@ -82,7 +82,20 @@ class StaticSolver {
   virtual std::string describe() const = 0;
 };
 
-// Output times t0 + k*dt_out up to and including t_end (no tiny last interval).
-std::vector<double> output_times(double t0, double t_end, double dt_out);
+// Output times t0 + k*dt_out up to and including t_end (no tiny last
+// interval), computed on demand: a long run at a fine output interval
+// (1e10 samples) costs no memory before its first step.
+class OutputTimes {
+ public:
+  OutputTimes(double t0, double t_end, double dt_out);
+  std::size_t size() const { return n_; }
+  double operator[](std::size_t k) const { return k + 1 == n_ ? t_end_ : t0_ + double(k) * dt_; }
+  double back() const { return t_end_; }
+
+ private:
+  double t0_, t_end_, dt_;
+  std::size_t n_ = 1;
+};
+inline OutputTimes output_times(double t0, double t_end, double dt_out) { return {t0, t_end, dt_out}; }
 
 }  // namespace offdyn

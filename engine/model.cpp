@@ -27,16 +27,13 @@ std::vector<std::string> column_names(const Channel& c) {
   return out;
 }
 
-std::vector<double> output_times(double t0, double t_end, double dt_out) {
-  std::vector<double> t{t0};
-  if (!(t_end > t0) || !(dt_out > 0)) return t;
-  const double n = (t_end - t0) / dt_out;
-  const long whole = std::lround(std::floor(n + 1e-9));
-  for (long k = 1; k <= whole; ++k) t.push_back(t0 + k * dt_out);
-  // A last interval shorter than 1e-9 output steps is merged into t_end.
-  if (t_end - t.back() > 1e-9 * dt_out) t.push_back(t_end);
-  else t.back() = t_end;
-  return t;
+OutputTimes::OutputTimes(double t0, double t_end, double dt_out) : t0_(t0), t_end_(t0), dt_(dt_out) {
+  if (!(t_end > t0) || !(dt_out > 0)) return;  // one time: t0
+  t_end_ = t_end;
+  const double whole = std::floor((t_end - t0) / dt_out + 1e-9);
+  // t0, t0 + dt, ..., t0 + whole dt, then t_end; a last interval shorter
+  // than 1e-9 output steps is merged into t_end (which replaces t0 + whole dt).
+  n_ = std::size_t(whole) + (t_end - (t0 + whole * dt_out) > 1e-9 * dt_out ? 2 : 1);
 }
 
 ScalarSample smooth_ramp(double t, double T) {

@@ -1,9 +1,8 @@
 #include "engine/params.hpp"
 
-#include <cstdio>
-
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace offdyn {

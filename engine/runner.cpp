@@ -3,6 +3,7 @@
 #include "engine/ranges.hpp"
 #include "engine/stages.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -201,8 +202,52 @@ std::string signal_name(int sig) {
 
 }  // namespace
 
+namespace {
+// Rows of timeseries.csv: one per output interval of the dynamic stages,
+// one per static stage, one at the start.
+double output_rows(const Model& model) {
+  double rows = 1;
+  for (const auto& st : model.stages)
+    rows += st.kind == Stage::Kind::Dynamic ? std::max(0.0, st.t_end) / model.output_dt : 1.0;
+  return rows;
+}
+// Its columns: time and the components of the channels chosen (as ResultWriter picks them).
+long output_columns(const Model& model) {
+  long columns = 1;
+  if (model.output_channels.empty())
+    for (const auto& c : model.channels) columns += c.size;
+  for (const auto& w : model.output_channels)
+    for (const auto& c : model.channels) {
+      if (c.name == w) columns += c.size;
+      if (c.size > 1)
+        for (const auto& col : column_names(c)) columns += col == w;
+    }
+  return columns;
+}
+}  // namespace
+
+double estimated_output_bytes(const Model& model) { return output_rows(model) * double(output_columns(model)) * 16.0; }
+
+namespace {
+// Peak resident memory of this process so far (Linux: ru_maxrss in KiB).
+double peak_memory_mb() {
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) != 0) return -1;
+  return double(u.ru_maxrss) / 1024.0;
+}
+}  // namespace
+
 int run_model(const Model& model, const RunOptions& opt) {
   if (!step_is_stable(model, opt.force)) return 2;
+  if (const double bytes = estimated_output_bytes(model); bytes > kMaxOutputBytes) {
+    std::fprintf(stderr,
+                 "offdyn: %s: the run would write about %.3g GB to timeseries.csv (%.3g rows at output.dt = %g s, "
+                 "%ld columns); the limit is %.3g GB. Raise output.dt, list output.channels, shorten t_end, or "
+                 "--force to write it anyway.\n",
+                 opt.force ? "warning" : "error", bytes / 1e9, output_rows(model), model.output_dt,
+                 output_columns(model), kMaxOutputBytes / 1e9);
+    if (!opt.force) return 2;
+  }
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
   if (ec) {
@@ -230,8 +275,10 @@ int run_model(const Model& model, const RunOptions& opt) {
   int code = 0;
   std::string failure;
   double interrupted_at = 0;
+  bool wall_limit = false;
   const auto wall0 = Clock::now();
   run_stages(model, sys, y, t, writer, [&](const Stage& st, const StageOutcome& o) {
+    wall_limit = wall_limit || o.wall_limit;
     if (o.interrupted) {
       code = kExitInterrupted, failure = o.message, interrupted_at = o.t_end;
     } else if (!o.ok) {
@@ -293,7 +340,7 @@ int run_model(const Model& model, const RunOptions& opt) {
       dyn["redundant_rows"] = rows;
       dyn["redundant_joints"] = joints;
     }
-  }, opt.strict);
+  }, opt.strict, opt.max_wall);
   const bool interrupted = code == kExitInterrupted;
   // Statics only: one row at the equilibrium (not where a stop left y: mid-step).
   if (writer.rows() == 0 && !interrupted) writer.sample(t, y.data());
@@ -313,6 +360,7 @@ int run_model(const Model& model, const RunOptions& opt) {
                             {"stages", stages},
                             {"rows", writer.rows()},
                             {"wall_seconds", seconds_since(wall0)},
+                            {"peak_memory_mb", peak_memory_mb()},
                             {"channels", writer.channel_summary()}};
   nlohmann::json units = nlohmann::json::object();  // by channel: plots and reports label with them
   for (const auto& c : model.channels) units[c.name] = c.unit;
@@ -322,6 +370,7 @@ int run_model(const Model& model, const RunOptions& opt) {
     summary["signal"] = signal_name(stop_signal());
   } else if (code != 0) {
     summary["error"] = failure;
+    if (wall_limit) summary["max_wall_reached"] = true;
   }
   if (const auto bad = writer.non_finite_columns(); !bad.empty()) {
     std::cerr << "offdyn: warning: " << bad.size() << " column(s) hold non-finite samples (their min, max and mean "

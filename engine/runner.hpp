@@ -15,7 +15,14 @@ struct RunOptions {
   bool strict = false; // a stage that ends with a warning fails the run (exit 3)
   std::string scene_file;
   std::string case_name;
+  double max_wall = 0;  // seconds of wall-clock time; 0 = no limit (run_stages)
 };
+
+// The size timeseries.csv would reach (bytes: rows of the dynamic stages at
+// output.dt times the columns chosen, about 16 characters a value); a run
+// estimated above kMaxOutputBytes is refused (exit 2) unless forced.
+double estimated_output_bytes(const Model& model);
+constexpr double kMaxOutputBytes = 2e9;
 
 // Exit code of a run stopped by request_stop (engine/stages.hpp): 128 + SIGINT,
 // as a shell reports a Ctrl-C, for SIGTERM too.

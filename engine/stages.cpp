@@ -19,23 +19,38 @@ static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_alw
 struct Interrupted {
   double t;
 };
-
-// Passes the samples on; after one is written, a pending stop request ends
-// the integration. Every solver is stopped this way, none has to know.
-class StopSink : public OutputSink {
- public:
-  explicit StopSink(OutputSink& inner) : inner_(inner) {}
-  void sample(double t, const double* y) override {
-    inner_.sample(t, y);
-    if (stop_requested()) throw Interrupted{t};
-  }
-
- private:
-  OutputSink& inner_;
+struct WallLimit {  // the run's wall-clock limit reached (thrown as Interrupted is)
+  double t;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Passes the samples on; after one is written, a pending stop request (or
+// the wall-clock limit passed) ends the integration. Every solver is
+// stopped this way, none has to know.
+class StopSink : public OutputSink {
+ public:
+  StopSink(OutputSink& inner, double max_wall) : inner_(inner), max_wall_(max_wall) {}
+  void sample(double t, const double* y) override {
+    inner_.sample(t, y);
+    if (stop_requested()) throw Interrupted{t};
+    if (past_limit()) throw WallLimit{t};
+  }
+  bool past_limit() const { return max_wall_ > 0 && seconds_since(start_) > max_wall_; }
+  double max_wall() const { return max_wall_; }
+
+ private:
+  OutputSink& inner_;
+  double max_wall_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+std::string wall_limit_message(double limit, double t) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "wall-clock limit of %g s (--max-wall) reached at t = %.9g s", limit, t);
+  return buf;
 }
 // A dynamic stage after a static one: a kinematic body already moving at
 // its start carries bodies that statics left at rest on it, so the first
@@ -79,15 +94,21 @@ void clear_stop() noexcept {
 }
 
 std::string run_stages(const Model& model, System& sys, std::vector<double>& y, double& t, OutputSink& sink,
-                       const StageDone& done, bool strict) {
+                       const StageDone& done, bool strict, double max_wall) {
   bool after_static = false;
-  StopSink stop_sink(sink);
+  StopSink stop_sink(sink, max_wall);
   for (const auto& st : model.stages) {
     StageOutcome out;
     out.t_start = out.t_end = t;
     if (stop_requested()) {
       out.ok = false, out.interrupted = true;
       out.message = "interrupted before stage " + st.pointer;
+      if (done) done(st, out);
+      return out.message;
+    }
+    if (stop_sink.past_limit()) {
+      out.ok = false, out.wall_limit = true;
+      out.message = wall_limit_message(max_wall, t) + " before stage " + st.pointer;
       if (done) done(st, out);
       return out.message;
     }
@@ -126,6 +147,10 @@ std::string run_stages(const Model& model, System& sys, std::vector<double>& y, 
         out.t_end = r.ok ? t + st.t_end : r.t_stop;
         if (r.ok) t += st.t_end;
       }
+    } catch (const WallLimit& w) {
+      out.ok = false, out.wall_limit = true;
+      out.t_end = w.t;
+      out.message = wall_limit_message(max_wall, w.t);
     } catch (const Interrupted& i) {
       out.ok = false, out.interrupted = true;
       out.t_end = i.t;

@@ -17,6 +17,7 @@ namespace offdyn {
 struct StageOutcome {
   bool ok = true;
   bool interrupted = false;   // stopped by request_stop (ok is false; t_end: the last sample written)
+  bool wall_limit = false;    // stopped at the run's wall-clock limit (ok is false; t_end: the last sample written)
   bool ran = false;           // false: begin_stage refused it (message says why)
   std::string message;        // why it failed, when not ok
   double t_start = 0, t_end = 0;  // static: the equilibrium's time; dynamic: where it stopped when not ok
@@ -43,8 +44,11 @@ void clear_stop() noexcept;  // for tests, and for a program that runs again
 // Runs every stage of `model` from (t, y), dynamic output to `sink`; stops
 // at the first failure and returns its message ("" when all ran). A dynamic
 // stage with t_end <= 0 is skipped. With `strict`, a stage that ends with a
-// warning (StageOutcome::warnings) fails there.
+// warning (StageOutcome::warnings) fails there. With max_wall > 0 (seconds
+// of wall-clock time from the call), a run still going then stops after the
+// next output sample (or before the next stage) as a failure with
+// wall_limit set: the results so far are kept.
 std::string run_stages(const Model& model, System& sys, std::vector<double>& y, double& t, OutputSink& sink,
-                       const StageDone& done = {}, bool strict = false);
+                       const StageDone& done = {}, bool strict = false, double max_wall = 0);
 
 }  // namespace offdyn

@@ -2,7 +2,9 @@
 // SIGINT / SIGTERM to the offdyn program) stops after an output sample with
 // status "interrupted" and exit 130, its rows the same bytes as those of
 // the run left alone; and a rerun of the same scene, case, seed and solver
-// writes the same timeseries.csv byte for byte.
+// writes the same timeseries.csv byte for byte. Input that must be rejected
+// before any work (exit 2), and the run's limits (--max-wall, the output
+// size, the memory reported).
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -65,8 +67,10 @@ int exit_code(pid_t pid) {
 }
 
 // A pendulum on rk4 with a duration it never reaches in a test (1e5 s, 1e7 rows).
+// (1e4 s: its 1e6 rows of all channels, 0.4 GB, stay under the output limit
+// that refuses a run of several GB before it starts.)
 std::string endless_pendulum() {
-  std::string s = test::pendulum(30, R"({ "type": "rk4", "dt": 1e-3 })", 1e5);
+  std::string s = test::pendulum(30, R"({ "type": "rk4", "dt": 1e-3 })", 1e4);
   s.insert(s.rfind('}'), R"(, "output": { "dt": 0.01 })");
   return s;
 }
@@ -207,6 +211,72 @@ TEST(Determinism, RerunsWriteTheSameBytes) {
     EXPECT_TRUE(csv[0] == csv[1]) << "timeseries.csv differs between reruns";
     EXPECT_TRUE(stat[0] == stat[1]) << "static.json differs between reruns";
   }
+}
+
+// Input that must be rejected before any work (exit 2), and the limits of a
+// run: --max-wall, the output-size estimate, the memory used.
+const char* kSpring = R"({ "bodies": [ { "name": "ground", "type": "ground" },
+                 { "name": "m", "type": "point_mass", "mass": MASS, "position": [0, 0, -1] } ],
+    "forces": [ { "name": "s", "type": "spring_damper", "from": [0, 0, 0], "to": "m", "stiffness": 100 } ],
+    "analysis": [ { "type": "dynamic", "t_end": TEND, "solver": { "type": "rk4", "dt": 1e-4 } } ],
+    "cases": { "good": {}, CASE } })";
+
+std::string spring(const std::string& mass, const std::string& t_end, const std::string& extra_case) {
+  std::string s = kSpring;
+  s.replace(s.find("MASS"), 4, mass);
+  s.replace(s.find("TEND"), 4, t_end);
+  s.replace(s.find("CASE"), 4, extra_case);
+  return s;
+}
+
+TEST(Rejected, ABrokenCaseRejectsTheWholeSceneWhicheverCaseIsRun) {
+  const std::string scene = tmp("badcase.json"), out = tmp("badcase_out");
+  std::ofstream(scene) << spring("1", "0.1", R"("bad": { "forces": { "s": { "stiffness": "oops" } } })");
+  const auto r = test::run_offdyn_cli("run " + scene + " --case good -q --out " + out);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("[case bad] /forces/0/stiffness"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nothing was run"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(out + "/timeseries.csv").good()) << "a rejected scene wrote results";
+}
+
+TEST(Rejected, AbsurdMagnitudesAreTheScenesError) {
+  const std::string scene = tmp("absurd.json");
+  std::ofstream(scene) << spring("1e30", "0.1", R"("long": { "analysis": [ { "type": "dynamic", "t_end": 1e12 } ] })");
+  const auto r = test::run_offdyn_cli("validate " + scene);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("/bodies/1/mass: absurd magnitude (found 1e+30; expected |value| <= 1e+10 kg"),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("[case long] /analysis/0/t_end: absurd magnitude"), std::string::npos) << r.err;
+  // What real models use passes: 1e9 kg, a 1e12 N/m stiffness (the spring's 100 N/m is in the scene).
+  std::ofstream(scene) << spring("1e9", "0.1", R"("stiff": { "forces": { "s": { "stiffness": 1e12 } } })");
+  EXPECT_EQ(test::run_offdyn_cli("validate " + scene).code, 0);
+}
+
+TEST(Limits, MaxWallStopsTheRunAndKeepsItsResults) {
+  const std::string scene = tmp("long.json"), out = tmp("long_out");
+  std::ofstream(scene) << spring("1", "5000", R"("x": {})");
+  const auto r = test::run_offdyn_cli("run " + scene + " --max-wall 0.3 -q --out " + out);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("wall-clock limit of 0.3 s (--max-wall) reached at t = "), std::string::npos) << r.err;
+  const auto summary = nlohmann::json::parse(read(out + "/summary.json"));
+  EXPECT_EQ(summary["status"], "failed");
+  EXPECT_EQ(summary["max_wall_reached"], true);
+  EXPECT_GT(summary["rows"].get<long>(), 1);
+  EXPECT_EQ(long(lines(read(out + "/timeseries.csv")).size()), summary["rows"].get<long>() + 1);
+  EXPECT_GT(summary["peak_memory_mb"].get<double>(), 1.0);  // the process's resident set: a few MB at least
+}
+
+TEST(Limits, AHugeOutputIsRefusedBeforeAnyWorkUnlessForced) {
+  const std::string scene = tmp("huge.json"), out = tmp("huge_out");
+  std::ofstream(scene) << spring("1", "1e8", R"("x": {})");  // 1e10 rows of 0.01 s
+  const auto r = test::run_offdyn_cli("run " + scene + " -q --out " + out);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("would write about 2.56e+03 GB to timeseries.csv (1e+10 rows"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(out + "/timeseries.csv").good());
+  // Forced, it starts (and the wall-clock limit ends it).
+  const auto f = test::run_offdyn_cli("run " + scene + " -q --force --max-wall 0.2 --out " + out);
+  EXPECT_EQ(f.code, 3) << f.err;
+  EXPECT_NE(f.err.find("warning: the run would write"), std::string::npos) << f.err;
 }
 
 }  // namespace
