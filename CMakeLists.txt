@@ -19,6 +19,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(muparser REQUIRED)
 find_package(CLI11 REQUIRED)
+# Optional: `mpirun -n K offdyn sweep` (study/); without it studies run on the local pool.
+find_package(MPI COMPONENTS CXX QUIET)
 include(cmake/FindSuiteSparseParts.cmake)
 include(cmake/FindSundialsParts.cmake)
 
@@ -34,6 +36,7 @@ add_subdirectory(elements)
 add_subdirectory(modules)
 add_subdirectory(solvers)
 add_subdirectory(post)
+add_subdirectory(study)
 add_subdirectory(cli)
 add_subdirectory(examples/plugin)
 

@@ -16,6 +16,7 @@
 #include "engine/scene.hpp"
 #include "post/launch.hpp"
 #include "engine/stages.hpp"
+#include "study/sweep.hpp"
 
 using namespace offdyn;
 
@@ -200,6 +201,35 @@ int run_cli(int argc, char** argv) {
   auto* schema = app.add_subcommand("schema", "print a JSON Schema of the scene format for editors");
   schema->add_option("--plugin", list_plugins, "also load element types from a shared library");
 
+  // sweep, limits: many runs of one scene (study/, docs/studies.md).
+  auto* sweep = app.add_subcommand("sweep", "run a grid of cases of a scene on a pool of processes (or MPI ranks): "
+                                   "a folder per case and DIR/sweep.csv");
+  auto* limits = app.add_subcommand("limits", "the largest value of one variable (Hs) whose channel maximum stays "
+                                    "under a limit, per grid point, by bisection: DIR/limits.csv and limits.png");
+  Common st_c;
+  study::StudyOptions st_o;
+  study::LimitsOptions st_l;
+  std::string st_cases, st_out;
+  for (auto* c : {sweep, limits}) {
+    c->add_option("scene", st_c.scene, "scene file (JSON with comments)")->required();
+    c->add_option("--grid", st_o.grid, "KEY=LIST: a parameter, JSON pointer (/a/b) or dotted key (waves.seed) and "
+                  "its values a:b:step or v1,v2,... (repeatable; KEY=LIST,KEY2=LIST2)")->allow_extra_args(false);
+    c->add_option("--cases", st_cases, "named cases of the scene, comma-separated (times the grid)");
+    c->add_option("-j,--jobs", st_o.jobs, "processes at a time (default: all cores)")->check(CLI::PositiveNumber);
+    c->add_option("--out", st_out, "output folder (default results/SCENE-sweep or -limits)");
+    c->add_flag("--gather", st_o.gather, "under MPI: send each case's results to rank 0 (no shared folder)");
+    c->add_flag("--quiet,-q", st_o.quiet, "no progress report");
+    c->add_option("--plugin", st_c.plugins, "load element types from a shared library (repeatable)");
+    c->add_flag("--allow-plugins", st_c.allow_plugins, "allow the plugins the scene names to be loaded");
+  }
+  sweep->add_option("--channels", st_o.channels, "channels or columns in the table (comma-separated; default all)")
+      ->delimiter(',');
+  limits->add_option("--channel", st_l.channel, "the limited column (hoist.tension)")->required();
+  limits->add_option("--max", st_l.max, "its limit: the largest maximum allowed")->required();
+  limits->add_option("--over", st_l.over, "KEY=LO:HI: the variable searched and its range (hs=0.5:4)")->required();
+  limits->add_option("--tol", st_l.tol, "bisection stops when the bracket is this narrow (default (HI-LO)/64)")
+      ->check(CLI::PositiveNumber);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -313,6 +343,21 @@ int run_cli(int argc, char** argv) {
                                  : std::filesystem::path(cmp_out);
     const int rc = compare_solvers(doc, reg, scene.path.parent_path(), co, std::cout, std::cerr);
     return rc;
+  }
+
+  if (*sweep || *limits) {
+    if (!load_plugins(st_c.plugins, reg)) return kInvalid;
+    SceneFile scene;
+    if (!open_scene(st_c, reg, scene)) return kInvalid;
+    std::stringstream names(st_cases);
+    for (std::string n; std::getline(names, n, ',');)
+      if (!n.empty()) st_o.cases.push_back(n);
+    st_o.scene_arg = st_c.scene;
+    st_o.out_dir = st_out.empty() ? std::filesystem::path("results") /
+                                        (scene.path.stem().string() + (*sweep ? "-sweep" : "-limits"))
+                                  : std::filesystem::path(st_out);
+    install_stop_handlers();
+    return *sweep ? study::sweep_command(reg, scene, st_o) : study::limits_command(reg, scene, st_o, st_l);
   }
 
   // run

@@ -5,6 +5,7 @@ Called by `offdyn plot` and `offdyn report` (and usable alone):
     offdyn_post.py plot RUN_DIR [--channels a,b] [--out DIR] [--ranges]
     offdyn_post.py report RUN_DIR
     offdyn_post.py rao CSV PNG
+    offdyn_post.py limits LIMITS_CSV PNG --value hs_limit [--axes tp,heading]
 It reads only the files a run leaves (timeseries.csv, summary.json,
 static.json, ranges*.csv), never the engine. Exit codes as offdyn's:
 0 done, 2 bad input (missing folder, unknown channel, missing matplotlib).
@@ -384,6 +385,93 @@ def cmd_rao(csv_path, png):
     print(f"offdyn: wrote {png}", file=sys.stderr)
 
 
+# ---------------------------------------------------------------- operability chart
+
+def read_table(path):
+    """Header and rows of strings (quoted cells as offdyn writes them)."""
+    import csv
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise Bad(f"'{path}' is empty")
+    return rows[0], rows[1:]
+
+
+def cmd_limits(csv_path, png, value, axes):
+    """limits.csv of `offdyn limits` -> the operability chart: the first grid
+    axis down, the second across (Tp x heading), each cell coloured and
+    labelled by the limiting value; a third axis and more, and the named
+    cases, are reduced to their minimum (the most limiting). Cells where the
+    limit is below the searched range are grey and say '<LO'; above it, '>=HI'."""
+    if not os.path.isfile(csv_path):
+        raise Bad(f"'{csv_path}' does not exist")
+    head, rows = read_table(csv_path)
+    if value not in head:
+        raise Bad(f"'{csv_path}' has no column '{value}'")
+    axes = [a for a in axes if a]
+    for a in axes:
+        if a not in head:
+            raise Bad(f"'{csv_path}' has no column '{a}'")
+    plt = need_matplotlib()
+    import numpy as np
+    iv, ist = head.index(value), head.index("status")
+    iex = head.index(value.replace("_limit", "_exceeds")) if value.replace("_limit", "_exceeds") in head else None
+
+    def num(s):
+        try:
+            return float(s)
+        except ValueError:
+            return s
+    key = lambda r: tuple(num(r[head.index(a)]) for a in axes[:2])
+    cells = {}
+    for r in rows:
+        v = float(r[iv]) if r[iv] else float("nan")
+        st = r[ist]
+        k = key(r)
+        old = cells.get(k)
+        worse = st == "below_range" or (not math.isnan(v) and (math.isnan(old[0]) or v < old[0])) if old else True
+        if old is None or (old[1] != "below_range" and worse):
+            cells[k] = (v, st, r[iex] if iex is not None else "")
+    ylab = axes[0] if axes else ""
+    xlab = axes[1] if len(axes) > 1 else ""
+    ys = sorted({k[0] for k in cells}, key=lambda x: (isinstance(x, str), x)) if axes else [""]
+    xs = sorted({k[1] for k in cells}, key=lambda x: (isinstance(x, str), x)) if len(axes) > 1 else [""]
+    grid = np.full((len(ys), len(xs)), np.nan)
+    fig, ax = plt.subplots(figsize=(1.1 * len(xs) + 3, 0.6 * len(ys) + 2), dpi=80)
+    for (k, (v, st, ex)) in cells.items():
+        i = ys.index(k[0]) if axes else 0
+        j = xs.index(k[1]) if len(axes) > 1 else 0
+        grid[i, j] = v
+    finite = grid[np.isfinite(grid)]
+    im = ax.imshow(grid, cmap="RdYlGn", origin="lower", aspect="auto",
+                   vmin=finite.min() if finite.size else 0, vmax=finite.max() if finite.size else 1)
+    for (k, (v, st, ex)) in cells.items():
+        i = ys.index(k[0]) if axes else 0
+        j = xs.index(k[1]) if len(axes) > 1 else 0
+        if st == "below_range":
+            ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, color="0.75"))
+            text = f"<{num(ex):g}" if ex else "none"
+        elif st == "failed":
+            ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, color="0.55"))
+            text = "failed"
+        else:
+            text = (">=" if st == "above_range" else "") + f"{v:.3g}"
+        ax.text(j, i, text, ha="center", va="center", fontsize=8)
+    ax.set_xticks(range(len(xs)))
+    ax.set_xticklabels([f"{x:g}" if isinstance(x, float) else str(x) for x in xs])
+    ax.set_yticks(range(len(ys)))
+    ax.set_yticklabels([f"{y:g}" if isinstance(y, float) else str(y) for y in ys])
+    ax.set_xlabel(xlab)
+    ax.set_ylabel(ylab)
+    fig.colorbar(im, ax=ax, label=value)
+    ax.set_title(f"operability: {value}" + (" (minimum over " + ", ".join(axes[2:]) + ")" if len(axes) > 2 else ""),
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png)
+    plt.close(fig)
+    print(f"offdyn: wrote {png}", file=sys.stderr)
+
+
 def main(argv):
     ap = argparse.ArgumentParser(prog="offdyn_post.py", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -397,12 +485,19 @@ def main(argv):
     q = sub.add_parser("rao")
     q.add_argument("csv")
     q.add_argument("png")
+    lim = sub.add_parser("limits")
+    lim.add_argument("csv")
+    lim.add_argument("png")
+    lim.add_argument("--value", required=True)
+    lim.add_argument("--axes", default="")
     a = ap.parse_args(argv)
     try:
         if a.cmd == "plot":
             cmd_plot(a.run_dir, [c for c in a.channels.split(",") if c], a.out, a.ranges)
         elif a.cmd == "report":
             cmd_report(a.run_dir)
+        elif a.cmd == "limits":
+            cmd_limits(a.csv, a.png, a.value, a.axes.split(","))
         else:
             cmd_rao(a.csv, a.png)
     except Bad as e:

@@ -28,3 +28,12 @@ add_dependencies(test_robustness offdyn)
 add_executable(test_no_alloc test_no_alloc.cpp)
 target_link_libraries(test_no_alloc PRIVATE offdyn_test_util GTest::gtest_main)
 gtest_discover_tests(test_no_alloc WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# Studies (sweep, limits; issue 19); the MPI test runs where MPI was found.
+add_executable(test_sweep test_sweep.cpp)
+target_link_libraries(test_sweep PRIVATE offdyn_test_util offdyn_study GTest::gtest_main)
+gtest_discover_tests(test_sweep WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
+add_dependencies(test_sweep offdyn)
+if(MPI_CXX_FOUND)
+  target_compile_definitions(test_sweep PRIVATE OFFDYN_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
