@@ -213,7 +213,7 @@ int limits_command(const Registry& reg, const SceneFile& scene, const StudyOptio
         << csv_cell(lim.channel + ".max_at_limit") << ",status,runs,failed_runs,message\n";
     for (auto& p : points) {
       if (!opt.cases.empty()) out << csv_cell(p.case_name) << ',';
-      for (const auto& v : p.values) out << (v.is_number() ? csv_number(v) : csv_cell(value_text(v))) << ',';
+      for (const auto& v : p.values) out << csv_cell(value_text(v)) << ',';
       const bool has_limit = p.status == "ok" || p.status == "above_range";
       double at_limit = NAN;
       if (has_limit) {  // the passing run nearest the limit

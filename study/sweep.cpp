@@ -147,7 +147,7 @@ void write_table(const fs::path& path, const std::vector<Case>& cases, const std
     const CaseResult& r = results[i];
     out << csv_cell(c.label);
     if (named_cases) out << ',' << csv_cell(c.case_name);
-    for (const auto& v : c.values) out << ',' << (v.is_number() ? csv_number(v) : csv_cell(value_text(v)));
+    for (const auto& v : c.values) out << ',' << csv_cell(value_text(v));
     char wall[32];
     std::snprintf(wall, sizeof wall, "%.3f", r.wall_s);
     out << ',' << r.status << ',' << (r.exit_code >= 0 ? std::to_string(r.exit_code) : "") << ','

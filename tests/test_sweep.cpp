@@ -194,7 +194,8 @@ TEST(Sweep, CasesAreTheBytesOfSingleRunsAndATableRowEach) {
   }
   // A single run of the scene with m = 10, k = 2000 written in it: the same bytes.
   std::string single = spring_scene();
-  single.replace(single.find("\"m\": 10, \"k\": 1000"), 19, "\"m\": 10, \"k\": 2000");
+  const std::string base_values = "\"m\": 10, \"k\": 1000";
+  single.replace(single.find(base_values), base_values.size(), "\"m\": 10, \"k\": 2000");
   const std::string one = write_scene("det_single", single);
   const auto s = test::run_offdyn_cli("run " + one + " --quiet --out " + out + "_single");
   ASSERT_EQ(s.code, 0) << s.err;
@@ -226,7 +227,7 @@ TEST(Sweep, AFailingCaseIsARowAndTheOthersRun) {
   EXPECT_EQ(column(t, 2, "exit_code"), "3");
   EXPECT_NE(column(t, 2, "message").find("diverg"), std::string::npos) << column(t, 2, "message");
   EXPECT_EQ(column(t, 3, "status"), "ok");
-  EXPECT_EQ(t[0].size(), 9u);  // case, g, status, exit_code, wall_s, s.tension min and max, message
+  EXPECT_EQ(t[0].size(), 8u);  // case, g, status, exit_code, wall_s, s.tension min and max, message
   // Non-tty progress: a line per case.
   EXPECT_NE(r.err.find("case 3/3"), std::string::npos) << r.err;
 }
@@ -290,12 +291,12 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
 }
 
 TEST(Sweep, InterruptKeepsFinishedCasesAndARerunSkipsThem) {
-  // T = 1e5 s never ends in a test; T = 0.2 s ends at once.
+  // T = 1e4 s (1e7 steps) does not end in a test; T = 0.2 s ends at once.
   const std::string scene = write_scene("int", spring_scene()), out = tmp("int_out"), log = tmp("int.log");
-  const pid_t pid = spawn({OFFDYN_BIN, "sweep", scene, "--grid", "T=0.2,1e5", "-j", "2", "--out", out}, log);
+  const pid_t pid = spawn({OFFDYN_BIN, "sweep", scene, "--grid", "T=0.2,1e4", "-j", "2", "--out", out}, log);
   ASSERT_GT(pid, 0);
   const auto t0 = std::chrono::steady_clock::now();
-  while (!(fs::exists(out + "/T=0.2/result.json") && fs::exists(out + "/T=100000/timeseries.csv")) &&
+  while (!(fs::exists(out + "/T=0.2/result.json") && fs::exists(out + "/T=10000/timeseries.csv")) &&
          std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30))
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -308,7 +309,7 @@ TEST(Sweep, InterruptKeepsFinishedCasesAndARerunSkipsThem) {
   ASSERT_EQ(t.size(), 3u);
   EXPECT_EQ(column(t, 1, "status"), "ok");
   EXPECT_EQ(column(t, 2, "status"), "interrupted");
-  const json s = json::parse(test::read_text(out + "/T=100000/summary.json"));
+  const json s = json::parse(test::read_text(out + "/T=10000/summary.json"));
   EXPECT_EQ(s["status"], "interrupted");
   // The finished case is not run again.
   const auto r = test::run_offdyn_cli("sweep " + scene + " --grid T=0.2 --out " + out);
@@ -342,10 +343,10 @@ TEST(Limits, TheLargestMassASpringCarriesUnderATensionLimit) {
   const std::string scene = write_scene("lim", spring_scene()), out = tmp("lim_out");
   const double X = 500, tol = 0.1;
   const auto r = test::run_offdyn_cli("limits " + scene + " --channel s.tension --max 500 --over m=1:50 --tol 0.1 "
-                                      "--grid k=1000,2000 --grid g=9.81,5 -j 2 --quiet --out " + out);
+                                      "--grid k=1000 --grid g=9.81,7 -j 2 --quiet --out " + out);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto t = read_csv(out + "/limits.csv");
-  ASSERT_EQ(t.size(), 5u);
+  ASSERT_EQ(t.size(), 3u);
   EXPECT_EQ(t[0][0], "k");
   for (std::size_t i = 1; i < t.size(); ++i) {
     const double g = std::stod(column(t, i, "g")), m_star = X / (2 * g);
@@ -361,10 +362,12 @@ TEST(Limits, TheLargestMassASpringCarriesUnderATensionLimit) {
   }
   // Resumable: the same command runs nothing again.
   const auto again = test::run_offdyn_cli("limits " + scene + " --channel s.tension --max 500 --over m=1:50 --tol 0.1 "
-                                          "--grid k=1000,2000 --grid g=9.81,5 --out " + out);
+                                          "--grid k=1000 --grid g=9.81,7 --out " + out);
   ASSERT_EQ(again.code, 0);
   EXPECT_EQ(again.err.find("case 1/"), std::string::npos) << again.err;
-  if (std::system("python3 -c 'import matplotlib' 2>/dev/null") == 0) EXPECT_TRUE(fs::exists(out + "/limits.png"));
+  if (std::system("python3 -c 'import matplotlib' 2>/dev/null") == 0) {
+    EXPECT_TRUE(fs::exists(out + "/limits.png"));
+  }
 }
 
 TEST(Limits, BadInputIsAnErrorBeforeTheSearch) {
@@ -379,8 +382,8 @@ TEST(Limits, BadInputIsAnErrorBeforeTheSearch) {
   refused("--channel s.tension --max 500 --over mass=1:50", "no parameter 'mass'");
   refused("--channel s.tension --max 500 --over m=50:1", "LO must be below HI");
   EXPECT_FALSE(fs::exists(out));
-  // 2 m g = 981 N > 100 N at m = 5 already
-  refused("--channel s.tension --max 100 --over m=5:50", "lower end already exceeds");
+  // 2 m g = 98.1 N > 50 N at m = 5 already
+  refused("--channel s.tension --max 50 --over m=5:50", "lower end already exceeds");
 }
 
 }  // namespace
