@@ -398,11 +398,12 @@ def read_table(path):
 
 
 def cmd_limits(csv_path, png, value, axes):
-    """limits.csv of `offdyn limits` -> the operability chart: the first grid
-    axis down, the second across (Tp x heading), each cell coloured and
-    labelled by the limiting value; a third axis and more, and the named
-    cases, are reduced to their minimum (the most limiting). Cells where the
-    limit is below the searched range are grey and say '<LO'; above it, '>=HI'."""
+    """limits.csv of `offdyn limits` -> the operability chart: a panel per
+    named case (with and without a shock absorber), in each the first grid
+    axis down and the second across (Tp x heading), each cell coloured and
+    labelled by the limiting value; a third axis and more are reduced to
+    their minimum (the most limiting). Grey where the range's lower end
+    already exceeds the limit ('<LO'); '>=HI' where the upper end passes."""
     if not os.path.isfile(csv_path):
         raise Bad(f"'{csv_path}' does not exist")
     head, rows = read_table(csv_path)
@@ -415,59 +416,62 @@ def cmd_limits(csv_path, png, value, axes):
     plt = need_matplotlib()
     import numpy as np
     iv, ist = head.index(value), head.index("status")
-    iex = head.index(value.replace("_limit", "_exceeds")) if value.replace("_limit", "_exceeds") in head else None
+    exc = value[:-len("_limit")] + "_exceeds" if value.endswith("_limit") else ""
+    iex = head.index(exc) if exc in head else None
+    icase = head.index("case_name") if "case_name" in head else None
 
     def num(s):
         try:
             return float(s)
         except ValueError:
             return s
-    key = lambda r: tuple(num(r[head.index(a)]) for a in axes[:2])
-    cells = {}
+
+    def order(vals):
+        return sorted(vals, key=lambda x: (isinstance(x, str), x))
+
+    def label(x):
+        return f"{x:g}" if isinstance(x, float) else str(x)
+
+    panels = {}  # case -> {(y, x): (value, status, exceeds)}
     for r in rows:
         v = float(r[iv]) if r[iv] else float("nan")
         st = r[ist]
-        k = key(r)
+        k = tuple(num(r[head.index(a)]) for a in axes[:2])
+        cells = panels.setdefault(r[icase] if icase is not None else "", {})
         old = cells.get(k)
         worse = st == "below_range" or (not math.isnan(v) and (math.isnan(old[0]) or v < old[0])) if old else True
         if old is None or (old[1] != "below_range" and worse):
             cells[k] = (v, st, r[iex] if iex is not None else "")
-    ylab = axes[0] if axes else ""
-    xlab = axes[1] if len(axes) > 1 else ""
-    ys = sorted({k[0] for k in cells}, key=lambda x: (isinstance(x, str), x)) if axes else [""]
-    xs = sorted({k[1] for k in cells}, key=lambda x: (isinstance(x, str), x)) if len(axes) > 1 else [""]
-    grid = np.full((len(ys), len(xs)), np.nan)
-    fig, ax = plt.subplots(figsize=(1.1 * len(xs) + 3, 0.6 * len(ys) + 2), dpi=80)
-    for (k, (v, st, ex)) in cells.items():
-        i = ys.index(k[0]) if axes else 0
-        j = xs.index(k[1]) if len(axes) > 1 else 0
-        grid[i, j] = v
-    finite = grid[np.isfinite(grid)]
-    im = ax.imshow(grid, cmap="RdYlGn", origin="lower", aspect="auto",
-                   vmin=finite.min() if finite.size else 0, vmax=finite.max() if finite.size else 1)
-    for (k, (v, st, ex)) in cells.items():
-        i = ys.index(k[0]) if axes else 0
-        j = xs.index(k[1]) if len(axes) > 1 else 0
-        if st == "below_range":
-            ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, color="0.75"))
-            text = f"<{num(ex):g}" if ex else "none"
-        elif st == "failed":
-            ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, color="0.55"))
-            text = "failed"
-        else:
-            text = (">=" if st == "above_range" else "") + f"{v:.3g}"
-        ax.text(j, i, text, ha="center", va="center", fontsize=8)
-    ax.set_xticks(range(len(xs)))
-    ax.set_xticklabels([f"{x:g}" if isinstance(x, float) else str(x) for x in xs])
-    ax.set_yticks(range(len(ys)))
-    ax.set_yticklabels([f"{y:g}" if isinstance(y, float) else str(y) for y in ys])
-    ax.set_xlabel(xlab)
-    ax.set_ylabel(ylab)
-    fig.colorbar(im, ax=ax, label=value)
-    ax.set_title(f"operability: {value}" + (" (minimum over " + ", ".join(axes[2:]) + ")" if len(axes) > 2 else ""),
-                 fontsize=10)
-    fig.tight_layout()
-    fig.savefig(png)
+    keys = [k for cells in panels.values() for k in cells]
+    ys = order({k[0] for k in keys}) if axes else [""]
+    xs = order({k[1] for k in keys}) if len(axes) > 1 else [""]
+    vals = [c[0] for cells in panels.values() for c in cells.values() if not math.isnan(c[0])]
+    lo, hi = (min(vals), max(vals)) if vals else (0, 1)
+    fig, axs = plt.subplots(1, len(panels), figsize=(len(panels) * (1.1 * len(xs) + 2.5) + 1, 0.6 * len(ys) + 2),
+                            dpi=80, squeeze=False)
+    for ax, (case, cells) in zip(axs[0], panels.items()):
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for k, (v, st, ex) in cells.items():
+            grid[ys.index(k[0]) if axes else 0, xs.index(k[1]) if len(axes) > 1 else 0] = v
+        im = ax.imshow(grid, cmap="RdYlGn", origin="lower", aspect="auto", vmin=lo, vmax=hi)
+        for k, (v, st, ex) in cells.items():
+            i, j = (ys.index(k[0]) if axes else 0), (xs.index(k[1]) if len(axes) > 1 else 0)
+            if st in ("below_range", "failed"):
+                ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, color="0.75" if st == "below_range" else "0.55"))
+                text = (f"<{num(ex):g}" if ex else "none") if st == "below_range" else "failed"
+            else:
+                text = (">=" if st == "above_range" else "") + f"{v:.3g}"
+            ax.text(j, i, text, ha="center", va="center", fontsize=8)
+        ax.set_xticks(range(len(xs)))
+        ax.set_xticklabels([label(x) for x in xs])
+        ax.set_yticks(range(len(ys)))
+        ax.set_yticklabels([label(y) for y in ys])
+        ax.set_xlabel(axes[1] if len(axes) > 1 else "")
+        ax.set_ylabel(axes[0] if axes else "")
+        ax.set_title((case + ": " if case else "") + value +
+                     (" (minimum over " + ", ".join(axes[2:]) + ")" if len(axes) > 2 else ""), fontsize=10)
+    fig.colorbar(im, ax=list(axs[0]), label=value)
+    fig.savefig(png, bbox_inches="tight")
     plt.close(fig)
     print(f"offdyn: wrote {png}", file=sys.stderr)
 

@@ -403,6 +403,8 @@ json compose_patch(const SceneFile& scene, const std::string& case_name, const s
 
 std::string case_label(const std::string& case_name, const std::vector<Axis>& axes, const std::vector<json>& values) {
   std::string s = case_name;
+  for (auto& ch : s)
+    if (ch == '/' || ch == ',') ch = '_';  // a folder name
   for (std::size_t a = 0; a < axes.size(); ++a) {
     std::string v = value_text(values[a]);
     for (auto& ch : v)

@@ -365,7 +365,8 @@ TEST(Limits, TheLargestMassASpringCarriesUnderATensionLimit) {
                                           "--grid k=1000 --grid g=9.81,7 --out " + out);
   ASSERT_EQ(again.code, 0);
   EXPECT_EQ(again.err.find("case 1/"), std::string::npos) << again.err;
-  if (std::system("python3 -c 'import matplotlib' 2>/dev/null") == 0) {
+  // The operability chart, where the interpreter offdyn uses has matplotlib.
+  if (std::system((std::string(OFFDYN_PYTHON_EXE) + " -c 'import matplotlib' 2>/dev/null").c_str()) == 0) {
     EXPECT_TRUE(fs::exists(out + "/limits.png"));
   }
 }
