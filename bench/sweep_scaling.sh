@@ -22,8 +22,12 @@ if command -v mpirun >/dev/null && [ -n "$(ldd "$build/offdyn" | grep -i mpi || 
   t3=$(secs mpirun --oversubscribe -n 3 "$build/offdyn" sweep $scene "${grid[@]}" --out "$out/mpi3")
   printf '| mpirun -n 3 (2 workers) | %s | %s | %s |\n' "$t3" "$(case_sum "$out/mpi3/sweep.csv")" "$(python3 -c "print(f'{$t1/$t3:.2f}')")"
 fi
+# Rank 0's serial share per case: the check (every case compiled) and the
+# table, from a rerun in which every case is finished.
+t5=$(secs "$build/offdyn" sweep $scene "${grid[@]}" -j 1 --out "$out/j1")
+echo
+echo "check and table per case (rerun of 16 finished cases): $(python3 -c "print(f'{$t5/16*1000:.0f}')") ms"
 # The fixed cost per case: 40 cases of 1 ms of simulated time.
 t4=$(secs "$build/offdyn" sweep $scene --grid seed=1:40:1 --grid T=0.001 -q -j 1 --out "$out/fixed")
-echo
 echo "fixed cost per case (40 cases of 1 ms, -j 1): $(python3 -c "print(f'{$t4/40*1000:.0f}')") ms"
 rm -rf "$out"
