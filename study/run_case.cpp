@@ -111,6 +111,9 @@ CaseResult read_case(const fs::path& dir, const Case& c) {
     if (summary.contains("channels")) out.channels = summary["channels"];
   } else {
     out.status = out.exit_code == kExitInterrupted ? "interrupted" : "failed";
+    if (out.exit_code == 0)  // ran, but its files are elsewhere: an MPI rank on another machine
+      out.message = "the run ended well but its summary.json is not in " + dir.string() +
+                    " (under MPI: is the output folder shared by the ranks? if not, use --gather)";
   }
   if (out.exit_code != 0 && out.status == "ok") out.status = "failed";
   if (out.message.empty() && out.status != "ok") {
