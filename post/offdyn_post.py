@@ -5,6 +5,7 @@ Called by `offdyn plot` and `offdyn report` (and usable alone):
     offdyn_post.py plot RUN_DIR [--channels a,b] [--out DIR] [--ranges]
     offdyn_post.py report RUN_DIR
     offdyn_post.py rao CSV PNG
+    offdyn_post.py limits LIMITS_CSV PNG --value hs_limit [--axes tp,heading]
 It reads only the files a run leaves (timeseries.csv, summary.json,
 static.json, ranges*.csv), never the engine. Exit codes as offdyn's:
 0 done, 2 bad input (missing folder, unknown channel, missing matplotlib).
@@ -384,6 +385,97 @@ def cmd_rao(csv_path, png):
     print(f"offdyn: wrote {png}", file=sys.stderr)
 
 
+# ---------------------------------------------------------------- operability chart
+
+def read_table(path):
+    """Header and rows of strings (quoted cells as offdyn writes them)."""
+    import csv
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise Bad(f"'{path}' is empty")
+    return rows[0], rows[1:]
+
+
+def cmd_limits(csv_path, png, value, axes):
+    """limits.csv of `offdyn limits` -> the operability chart: a panel per
+    named case (with and without a shock absorber), in each the first grid
+    axis down and the second across (Tp x heading), each cell coloured and
+    labelled by the limiting value; a third axis and more are reduced to
+    their minimum (the most limiting). Grey where the range's lower end
+    already exceeds the limit ('<LO'); '>=HI' where the upper end passes."""
+    if not os.path.isfile(csv_path):
+        raise Bad(f"'{csv_path}' does not exist")
+    head, rows = read_table(csv_path)
+    if value not in head:
+        raise Bad(f"'{csv_path}' has no column '{value}'")
+    axes = [a for a in axes if a]
+    for a in axes:
+        if a not in head:
+            raise Bad(f"'{csv_path}' has no column '{a}'")
+    plt = need_matplotlib()
+    import numpy as np
+    iv, ist = head.index(value), head.index("status")
+    exc = value[:-len("_limit")] + "_exceeds" if value.endswith("_limit") else ""
+    iex = head.index(exc) if exc in head else None
+    icase = head.index("case_name") if "case_name" in head else None
+
+    def num(s):
+        try:
+            return float(s)
+        except ValueError:
+            return s
+
+    def order(vals):
+        return sorted(vals, key=lambda x: (isinstance(x, str), x))
+
+    def label(x):
+        return f"{x:g}" if isinstance(x, float) else str(x)
+
+    panels = {}  # case -> {(y, x): (value, status, exceeds)}
+    for r in rows:
+        v = float(r[iv]) if r[iv] else float("nan")
+        st = r[ist]
+        k = tuple(num(r[head.index(a)]) for a in axes[:2])
+        cells = panels.setdefault(r[icase] if icase is not None else "", {})
+        old = cells.get(k)
+        worse = st == "below_range" or (not math.isnan(v) and (math.isnan(old[0]) or v < old[0])) if old else True
+        if old is None or (old[1] != "below_range" and worse):
+            cells[k] = (v, st, r[iex] if iex is not None else "")
+    keys = [k for cells in panels.values() for k in cells]
+    ys = order({k[0] for k in keys}) if axes else [""]
+    xs = order({k[1] for k in keys}) if len(axes) > 1 else [""]
+    vals = [c[0] for cells in panels.values() for c in cells.values() if not math.isnan(c[0])]
+    lo, hi = (min(vals), max(vals)) if vals else (0, 1)
+    fig, axs = plt.subplots(1, len(panels), figsize=(len(panels) * (1.1 * len(xs) + 2.5) + 1, 0.6 * len(ys) + 2),
+                            dpi=80, squeeze=False)
+    for ax, (case, cells) in zip(axs[0], panels.items()):
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for k, (v, st, ex) in cells.items():
+            grid[ys.index(k[0]) if axes else 0, xs.index(k[1]) if len(axes) > 1 else 0] = v
+        im = ax.imshow(grid, cmap="RdYlGn", origin="lower", aspect="auto", vmin=lo, vmax=hi)
+        for k, (v, st, ex) in cells.items():
+            i, j = (ys.index(k[0]) if axes else 0), (xs.index(k[1]) if len(axes) > 1 else 0)
+            if st in ("below_range", "failed"):
+                ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, color="0.75" if st == "below_range" else "0.55"))
+                text = (f"<{num(ex):g}" if ex else "none") if st == "below_range" else "failed"
+            else:
+                text = (">=" if st == "above_range" else "") + f"{v:.3g}"
+            ax.text(j, i, text, ha="center", va="center", fontsize=8)
+        ax.set_xticks(range(len(xs)))
+        ax.set_xticklabels([label(x) for x in xs])
+        ax.set_yticks(range(len(ys)))
+        ax.set_yticklabels([label(y) for y in ys])
+        ax.set_xlabel(axes[1] if len(axes) > 1 else "")
+        ax.set_ylabel(axes[0] if axes else "")
+        ax.set_title((case + ": " if case else "") + value +
+                     (" (minimum over " + ", ".join(axes[2:]) + ")" if len(axes) > 2 else ""), fontsize=10)
+    fig.colorbar(im, ax=list(axs[0]), label=value)
+    fig.savefig(png, bbox_inches="tight")
+    plt.close(fig)
+    print(f"offdyn: wrote {png}", file=sys.stderr)
+
+
 def main(argv):
     ap = argparse.ArgumentParser(prog="offdyn_post.py", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -397,12 +489,19 @@ def main(argv):
     q = sub.add_parser("rao")
     q.add_argument("csv")
     q.add_argument("png")
+    lim = sub.add_parser("limits")
+    lim.add_argument("csv")
+    lim.add_argument("png")
+    lim.add_argument("--value", required=True)
+    lim.add_argument("--axes", default="")
     a = ap.parse_args(argv)
     try:
         if a.cmd == "plot":
             cmd_plot(a.run_dir, [c for c in a.channels.split(",") if c], a.out, a.ranges)
         elif a.cmd == "report":
             cmd_report(a.run_dir)
+        elif a.cmd == "limits":
+            cmd_limits(a.csv, a.png, a.value, a.axes.split(","))
         else:
             cmd_rao(a.csv, a.png)
     except Bad as e:
