@@ -21,6 +21,19 @@ find_package(muparser REQUIRED)
 find_package(CLI11 REQUIRED)
 include(cmake/FindSuiteSparseParts.cmake)
 include(cmake/FindSundialsParts.cmake)
+# Optional result formats (docs/results.md): the ParaView series with VTK
+# (libvtk9-dev), results.h5 with HDF5 (libhdf5-dev). Without them offdyn
+# builds and runs; `--vtk` and `--format hdf5` then say they are missing.
+option(OFFDYN_WITH_VTK "Write ParaView series with VTK, if found" ON)
+option(OFFDYN_WITH_HDF5 "Write results.h5 with HDF5, if found" ON)
+if(OFFDYN_WITH_VTK)
+  find_package(VTK 9 QUIET COMPONENTS CommonCore CommonDataModel IOXML FiltersSources)
+endif()
+if(OFFDYN_WITH_HDF5)
+  enable_language(C)  # FindHDF5 compiles a C test program
+  find_package(HDF5 QUIET COMPONENTS C)
+endif()
+message(STATUS "offdyn: VTK series ${VTK_FOUND} ${VTK_VERSION}, HDF5 results ${HDF5_FOUND} ${HDF5_VERSION}")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(OFFDYN_SANITIZE)

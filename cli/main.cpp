@@ -155,6 +155,11 @@ int run_cli(int argc, char** argv) {
   run->add_flag("--quiet,-q", quiet, "no progress report");
   bool force = false;
   run->add_flag("--force", force, "run even if the fixed time step is above the stability limit");
+  bool vtk = false;
+  run->add_flag("--vtk", vtk, "also write a ParaView series (animation.pvd, vtk/): bodies, lines, ropes, the sea");
+  std::vector<std::string> formats;
+  run->add_option("--format", formats, "result files: csv (default; timeseries.csv, ranges.csv), hdf5 (results.h5), "
+                  "or both: csv,hdf5")->delimiter(',')->check(CLI::IsMember({"csv", "hdf5"}));
   bool strict = false;
   run->add_flag("--strict", strict, "fail (exit 3) where a stage ends with a warning: an unstable or "
                 "unchecked static equilibrium, a part nothing holds");
@@ -338,6 +343,11 @@ int run_cli(int argc, char** argv) {
   opt.quiet = quiet;
   opt.force = force;
   opt.strict = strict;
+  opt.vtk = vtk;
+  if (!formats.empty()) {
+    opt.csv = std::count(formats.begin(), formats.end(), "csv") > 0;
+    opt.hdf5 = std::count(formats.begin(), formats.end(), "hdf5") > 0;
+  }
   opt.scene_file = run_c.scene;
   opt.case_name = run_c.case_name;
   opt.out_dir = out_dir.empty() ? std::filesystem::path("results") /

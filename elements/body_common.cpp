@@ -14,6 +14,40 @@ ParamSpec markers_param() {
   return param("markers", PType::Vec3Map, "named points in the body frame").u("m");
 }
 
+ParamSpec shape_param(const std::string& doc) {
+  return param("shape", PType::Object, doc)
+      .with({param("box", PType::Vec3, "edge lengths along x, y, z").u("m").gt(0),
+             param("cylinder", PType::Object, "solid cylinder along body z")
+                 .with({param("diameter", PType::Number, "diameter").u("m").gt(0).req(),
+                        param("length", PType::Number, "length").u("m").gt(0).req()}),
+             param("sphere", PType::Object, "solid sphere")
+                 .with({param("diameter", PType::Number, "diameter").u("m").gt(0).req()})});
+}
+
+BodyShape read_shape(const ParamReader& r, const std::string& key) {
+  BodyShape out;
+  if (!r.has(key)) return out;
+  const ParamReader s = r.sub(key);
+  if (s.has("box") + s.has("cylinder") + s.has("sphere") != 1) return out;  // the caller reports it
+  if (s.has("box")) {
+    out.kind = BodyShape::Kind::Box, out.size = s.vec3("box");
+  } else if (s.has("cylinder")) {
+    const ParamReader c = s.sub("cylinder");
+    out.kind = BodyShape::Kind::Cylinder, out.size = Vec3(c.number("diameter"), c.number("length"), 0);
+  } else {
+    out.kind = BodyShape::Kind::Sphere, out.size = Vec3(s.sub("sphere").number("diameter"), 0, 0);
+  }
+  return out;
+}
+
+// A drawing-only shape: exactly one of the three, as for a rigid body.
+void check_shape(const ParamReader& r, const std::string& key) {
+  if (!r.has(key)) return;
+  const ParamReader s = r.sub(key);
+  const int given = s.has("box") + s.has("cylinder") + s.has("sphere");
+  if (given != 1) s.error("", "give exactly one of box, cylinder, sphere", std::to_string(given) + " shapes", "one shape");
+}
+
 Quat read_orientation(const ParamReader& r, const std::string& key) {
   if (!r.has(key)) return Quat::Identity();
   const ParamReader o = r.sub(key);

@@ -15,6 +15,8 @@ void build(const ParamReader& r, ModelBuilder& b, BodyKind kind) {
   body.position = r.vec3("position");
   body.orientation = read_orientation(r, "orientation");
   body.markers = read_markers(r, "markers");
+  check_shape(r, "shape");
+  body.shape = read_shape(r, "shape");
   if (kind == BodyKind::Kinematic && r.has("motion"))
     body.motion = b.motion(r.str("motion"), r.ptr("motion"), true);
   b.add_body(std::move(body));
@@ -22,7 +24,8 @@ void build(const ParamReader& r, ModelBuilder& b, BodyKind kind) {
 
 std::vector<ParamSpec> pose_params() {
   return {param("position", PType::Vec3, "reference position of the body origin, world").u("m").def({0, 0, 0}),
-          orientation_param(), markers_param()};
+          orientation_param(), markers_param(),
+          shape_param("drawn in the VTK series, centred at the body origin (cylinder axis = body z)")};
 }
 
 }  // namespace

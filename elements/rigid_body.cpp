@@ -52,6 +52,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
     }
   } else {
     shape_inertia(r.sub("shape"), body.mass, body.inertia);
+    body.shape = read_shape(r, "shape");
   }
   if (body.inertia != Mat3::Zero() || r.has("inertia")) {
     // A physical inertia tensor is positive definite and its principal
@@ -87,13 +88,7 @@ void register_rigid_body(Registry& reg) {
       param("mass", PType::Number, "mass").u("kg").gt(0).req(),
       param("inertia", PType::Numbers, "about the centre of mass, body axes: [Ixx, Iyy, Izz] or "
             "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (tensor components)").u("kg m^2").len({3, 6}),
-      param("shape", PType::Object, "uniform solid instead of inertia (cylinder axis = body z)")
-          .with({param("box", PType::Vec3, "edge lengths along x, y, z").u("m").gt(0),
-                 param("cylinder", PType::Object, "solid cylinder along body z")
-                     .with({param("diameter", PType::Number, "diameter").u("m").gt(0).req(),
-                            param("length", PType::Number, "length").u("m").gt(0).req()}),
-                 param("sphere", PType::Object, "solid sphere")
-                     .with({param("diameter", PType::Number, "diameter").u("m").gt(0).req()})}),
+      shape_param("uniform solid instead of inertia (cylinder axis = body z); also drawn in the VTK series"),
       param("position", PType::Vec3, "initial centre of mass, world").u("m").def({0, 0, 0}),
       orientation_param(),
       param("velocity", PType::Vec3, "initial velocity, world").u("m/s").def({0, 0, 0}),

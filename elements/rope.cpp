@@ -221,6 +221,13 @@ class Rope : public ForceElement {
     for (const auto& p : path) b.push_back(p.body);
     return b;
   }
+  // The VTK series: the path points (sheave centres), each segment with its tension.
+  bool draw(const EvalContext& ctx, const double* out, ElementDrawing& d) const override {
+    d.group = "ropes";
+    for (const auto& p : path) d.points.push_back(ctx.position(p));
+    d.segment_values.push_back({"tension", std::vector<double>(out + 8, out + 8 + path.size() - 1)});
+    return true;
+  }
 };
 
 const std::vector<ParamSpec>& sheave_params() {

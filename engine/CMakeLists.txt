@@ -7,3 +7,18 @@ add_library(offdyn_engine SHARED
 target_include_directories(offdyn_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(offdyn_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json SuiteSparse::cholmod
                       PRIVATE muparser::muparser ${CMAKE_DL_LIBS})
+# The optional result formats (engine/vtk_series.hpp, engine/hdf5_results.hpp)
+# on their own, so that only they see VTK's and HDF5's flags; without the
+# library each compiles to a stub that says so.
+add_library(offdyn_result_formats STATIC vtk_series.cpp hdf5_results.cpp)
+target_include_directories(offdyn_result_formats PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(offdyn_result_formats PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json SuiteSparse::cholmod)
+if(VTK_FOUND)
+  target_compile_definitions(offdyn_result_formats PRIVATE OFFDYN_HAVE_VTK)
+  target_link_libraries(offdyn_result_formats PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::FiltersSources)
+endif()
+if(HDF5_FOUND)
+  target_compile_definitions(offdyn_result_formats PRIVATE OFFDYN_HAVE_HDF5)
+  target_link_libraries(offdyn_result_formats PRIVATE HDF5::HDF5)
+endif()
+target_link_libraries(offdyn_engine PRIVATE offdyn_result_formats)

@@ -10,6 +10,15 @@ namespace offdyn {
 
 enum class BodyKind { Ground, Kinematic, PointMass, Rigid };
 
+// What a body looks like in the VTK series (ParaView): a rigid body's
+// `shape` (which also gives its inertia) or the drawing-only `shape` of
+// the other body types, centred at the body origin (a rigid body's centre
+// of mass); None: drawn as a marker (one vertex) at the origin.
+struct BodyShape {
+  enum class Kind { None, Box, Cylinder, Sphere } kind = Kind::None;
+  Vec3 size = Vec3::Zero();  // box: edges along x, y, z; cylinder (along z): diameter, length; sphere: diameter
+};
+
 struct BodyDef {
   std::string name;
   std::string type;     // registry type name ("rigid", ...)
@@ -24,6 +33,7 @@ struct BodyDef {
   Vec3 angular_velocity = Vec3::Zero();  // body axes
   const Motion* motion = nullptr;        // kinematic bodies only
   std::map<std::string, Vec3> markers;   // body frame
+  BodyShape shape;                       // for drawing only
   int state_offset = -1;                 // into the State vector; -1 if not dynamic
 
   bool dynamic() const { return kind == BodyKind::PointMass || kind == BodyKind::Rigid; }

@@ -137,6 +137,17 @@ class JacobianSink {
   ~JacobianSink() = default;
 };
 
+// An element as the VTK series draws it (engine/vtk_series.hpp): a polyline
+// through world points, with values at the points and per segment, in the
+// series' block `group` ("lines", "ropes").
+struct ElementDrawing {
+  std::string group;
+  std::vector<Vec3> points;
+  std::vector<std::pair<std::string, std::vector<double>>> point_values;    // one value per point
+  std::vector<std::pair<std::string, std::vector<double>>> segment_values;  // one per segment
+  bool covers_bodies = false;  // it draws its bodies (a line's elements): they are not drawn again
+};
+
 class ForceElement {
  public:
   virtual ~ForceElement() = default;
@@ -185,6 +196,9 @@ class ForceElement {
   // limit, so that it slides), else empty. run_stages adds it to a converged
   // stage's notes and to a failed stage's message.
   virtual std::string static_note(const EvalContext& ctx) const { return {}; }
+  // Its drawing at a state, for the VTK series: `out` holds what apply()
+  // wrote there. False (the default): the element is not drawn.
+  virtual bool draw(const EvalContext& ctx, const double* out, ElementDrawing& d) const { return false; }
 
   std::string name;
   std::string type;

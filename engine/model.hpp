@@ -62,6 +62,16 @@ struct StaticStart {
   std::vector<Quat> orientations;  // rigid bodies; identity for point masses
 };
 
+// The ParaView series (output.vtk in the scene, or `offdyn run --vtk`).
+struct VtkSettings {
+  bool enabled = false;
+  double dt = 0;            // between frames; 0: output.dt
+  bool sea = true;          // the sea surface, when there are waves
+  bool sea_extent = false;  // x, y given; else around the model at the start
+  double x[2] = {0, 0}, y[2] = {0, 0};
+  int points[2] = {41, 41};  // grid points along x and y
+};
+
 struct Model {
   std::string name;
   Vec3 gravity{0, 0, -9.81};
@@ -84,6 +94,7 @@ struct Model {
   std::vector<std::string> output_channels;  // selected names; empty: all
   double divergence_limit = 1e8;
   std::vector<double> range_times;  // snapshots in ranges.csv (see ForceElement::range_abscissa)
+  VtkSettings vtk;
   // What the build chose for the user where the scene left it open (a slack
   // line's sagging start, ...): printed on stderr and kept in summary.json.
   std::vector<std::string> notes;

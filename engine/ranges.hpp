@@ -20,7 +20,6 @@ class RangeRecorder {
   void snapshot(const std::string& kind, double t, const double* outputs);
   void write(const std::filesystem::path& file) const;
 
- private:
   struct Line {
     std::string name;
     std::vector<double> s;                // abscissa
@@ -33,6 +32,11 @@ class RangeRecorder {
     double t;
     std::vector<std::vector<std::vector<double>>> values;  // [line][quantity][k]
   };
+  // What write() writes, for the other result formats (HDF5).
+  const std::vector<Line>& lines() const { return lines_; }
+  const std::vector<Snapshot>& snapshots() const { return snaps_; }
+
+ private:
   std::vector<Line> lines_;
   std::vector<Snapshot> snaps_;
   std::vector<double> times_;

@@ -18,6 +18,8 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/column_stats.hpp"
+#include "engine/hdf5_results.hpp"
+#include "engine/vtk_series.hpp"
 #include "engine/integrator.hpp"
 #include "engine/stability.hpp"
 #include "engine/system.hpp"
@@ -70,8 +72,9 @@ class Progress {
 
 class ResultWriter : public OutputSink {
  public:
-  ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress, RangeRecorder& ranges)
-      : sys_(sys), progress_(progress), ranges_(ranges) {
+  ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress, RangeRecorder& ranges,
+               bool csv = true)
+      : sys_(sys), progress_(progress), ranges_(ranges), csv_on_(csv) {
     const Model& m = sys.model();
     // Columns in the order the user listed them (a channel or one column of it).
     std::vector<std::pair<const Channel*, int>> picks;  // column -1: all of them
@@ -90,36 +93,60 @@ class ResultWriter : public OutputSink {
     for (const auto& [c, col] : picks) {
       const auto cols = column_names(*c);
       for (int j = 0; j < c->size; ++j)
-        if (col < 0 || col == j) keep_.push_back(offset[c] + j), names_.push_back(cols[j]);
+        if (col < 0 || col == j) keep_.push_back(offset[c] + j), names_.push_back(cols[j]), units_.push_back(c->unit);
     }
     row_.assign(all_columns_, 0.0);
+    kept_.assign(keep_.size(), 0.0);
     stats_.resize(names_.size());
+    static_.assign(names_.size(), std::numeric_limits<double>::quiet_NaN());
+    irregular_ = m.environment->wave_components().size() > 1;
+    last_flush_ = Clock::now();
+    if (!csv_on_) return;
     csv_.open(dir / "timeseries.csv");
     csv_ << "time";
     for (const auto& n : names_) csv_ << ',' << n;
     csv_ << '\n';
     csv_ << std::setprecision(12);
-    last_flush_ = Clock::now();
   }
 
   void sample(double t, const double* y) override {
     sys_.sample(t, y, channels_, row_.data());
     if (!ranges_.empty()) ranges_.observe(t, sys_.workspace().outputs.data(), sys_.model().output_dt);
-    csv_ << t;
+    if (vtk_) vtk_->sample(t, sys_);
     for (std::size_t j = 0; j < keep_.size(); ++j) {
-      const double v = row_[keep_[j]];
-      csv_ << ',' << v;
-      stats_[j].add(v);
+      kept_[j] = row_[keep_[j]];
+      stats_[j].add(t, kept_[j]);
     }
-    csv_ << '\n';
+    if (h5_) h5_->row(t, kept_.data());
+    if (csv_on_) {
+      csv_ << t;
+      for (double v : kept_) csv_ << ',' << v;
+      csv_ << '\n';
+      // Streamed: a crash or a killed run still leaves what was computed.
+      if (seconds_since(last_flush_) > 0.5) csv_.flush(), last_flush_ = Clock::now();
+    }
     ++rows_;
-    // Streamed: a crash or a killed run still leaves what was computed.
-    if (seconds_since(last_flush_) > 0.5) csv_.flush(), last_flush_ = Clock::now();
     progress_.update(t);
   }
 
-  void close() { csv_.flush(); }
-  bool good() const { return csv_.good(); }
+  // The writer's columns at a static equilibrium (summary.json's static and DAF).
+  void set_static(double t, const std::vector<double>& y) {
+    sys_.sample(t, y.data(), channels_, row_.data());
+    for (std::size_t j = 0; j < keep_.size(); ++j) static_[j] = row_[keep_[j]];
+  }
+  void attach(std::unique_ptr<Hdf5Results> h5, std::unique_ptr<VtkSeries> vtk) {
+    h5_ = std::move(h5), vtk_ = std::move(vtk);
+  }
+  Hdf5Results* hdf5() { return h5_.get(); }
+  VtkSeries* vtk() { return vtk_.get(); }
+  const std::vector<std::string>& names() const { return names_; }
+  const std::vector<std::string>& units() const { return units_; }
+
+  void close() {
+    if (csv_on_) csv_.flush();
+    if (vtk_) vtk_->close();
+  }
+  bool good() const { return !csv_on_ || csv_.good(); }
   long rows() const { return rows_; }
 
   // Columns that held a non-finite sample (their summary statistics are NaN).
@@ -133,7 +160,7 @@ class ResultWriter : public OutputSink {
   nlohmann::json channel_summary() const {
     nlohmann::json out = nlohmann::json::object();
     for (std::size_t j = 0; j < names_.size(); ++j) {
-      if (stats_[j].n > 0) out[names_[j]] = stats_[j].to_json();
+      if (stats_[j].n > 0) out[names_[j]] = stats_[j].to_json(static_[j], irregular_);
     }
     return out;
   }
@@ -148,13 +175,20 @@ class ResultWriter : public OutputSink {
   std::size_t all_columns_ = 0;
   std::vector<double> row_;
   std::vector<ColumnStats> stats_;
+  std::vector<std::string> units_;
+  std::vector<double> kept_, static_;  // this sample's columns; their values at the last static equilibrium
+  bool irregular_ = false;             // more than one wave component: Tz and the most probable extremes
+  bool csv_on_ = true;
+  std::unique_ptr<Hdf5Results> h5_;
+  std::unique_ptr<VtkSeries> vtk_;
   std::ofstream csv_;
   Clock::time_point last_flush_;
   long rows_ = 0;
 };
 
-// static.json: every column of every channel at the equilibrium.
-void write_static(System& sys, double t, const std::vector<double>& y, const std::filesystem::path& dir) {
+// static.json: every column of every channel at the equilibrium (also into results.h5).
+void write_static(System& sys, double t, const std::vector<double>& y, const std::filesystem::path& dir,
+                  Hdf5Results* h5 = nullptr) {
   const Model& m = sys.model();
   std::vector<const Channel*> all;
   int width = 0;
@@ -162,10 +196,12 @@ void write_static(System& sys, double t, const std::vector<double>& y, const std
   std::vector<double> row(width);
   sys.sample(t, y.data(), all, row.data());
   nlohmann::json out = nlohmann::json::object();
+  std::vector<std::string> names, units;
   int col = 0;
   for (const Channel* c : all)
-    for (const auto& name : column_names(*c)) out[name] = row[col++];
+    for (const auto& name : column_names(*c)) out[name] = row[col++], names.push_back(name), units.push_back(c->unit);
   std::ofstream(dir / "static.json") << out.dump(2) << '\n';
+  if (h5) h5->set_static(std::move(names), std::move(units), std::move(row));
 }
 
 // Refuses a fixed step above the stability limit of the stiffest element.
@@ -220,10 +256,24 @@ int run_model(const Model& model, const RunOptions& opt) {
   }();
   Progress progress(opt.quiet, 0, t_last);
   RangeRecorder ranges(model);
-  ResultWriter writer(sys, opt.out_dir, progress, ranges);
+  ResultWriter writer(sys, opt.out_dir, progress, ranges, opt.csv);
   if (!writer.good()) {
     std::cerr << "offdyn: cannot write to '" << opt.out_dir.string() << "'\n";
     return 2;
+  }
+  {  // the other formats: a build without their library says so (exit 2)
+    std::string err;
+    std::unique_ptr<Hdf5Results> h5;
+    std::unique_ptr<VtkSeries> vtk;
+    if (opt.hdf5 && !(h5 = Hdf5Results::open(opt.out_dir / "results.h5", writer.names(), writer.units(), err))) {
+      std::cerr << "offdyn: error: --format hdf5: " << err << '\n';
+      return 2;
+    }
+    if ((opt.vtk || model.vtk.enabled) && !(vtk = VtkSeries::open(model, opt.out_dir, err))) {
+      std::cerr << "offdyn: error: " << (opt.vtk ? "--vtk" : "/output/vtk") << ": " << err << '\n';
+      return 2;
+    }
+    writer.attach(std::move(h5), std::move(vtk));
   }
   nlohmann::json stages = nlohmann::json::array();
   for (const auto& n : model.notes) std::fprintf(stderr, "offdyn: %s\n", n.c_str());
@@ -264,7 +314,8 @@ int run_model(const Model& model, const RunOptions& opt) {
                         {"jacobian_fallbacks", r.jacobian_fallbacks},
                         {"wall_seconds", o.wall_seconds},
                         {"ok", r.ok}});
-      write_static(sys, o.t_end, y, opt.out_dir);  // leaves the outputs of the equilibrium in the workspace
+      writer.set_static(o.t_end, y);
+      write_static(sys, o.t_end, y, opt.out_dir, writer.hdf5());  // leaves the outputs of the equilibrium in the workspace
       if (!ranges.empty()) ranges.snapshot("static", o.t_end, sys.workspace().outputs.data());
       return;
     }
@@ -303,12 +354,14 @@ int run_model(const Model& model, const RunOptions& opt) {
       sys.sample(t, y.data(), {}, nullptr);
       ranges.snapshot("end", t, sys.workspace().outputs.data());
     }
-    ranges.write(opt.out_dir / "ranges.csv");
+    if (opt.csv) ranges.write(opt.out_dir / "ranges.csv");
   }
+  const char* status = code == 0 ? "ok" : interrupted ? "interrupted" : "failed";
+  if (Hdf5Results* h5 = writer.hdf5()) h5->close(&ranges, opt.scene_file, opt.case_name, status);
   progress.done();
   nlohmann::json summary = {{"scene", opt.scene_file},
                             {"case", opt.case_name},
-                            {"status", code == 0 ? "ok" : interrupted ? "interrupted" : "failed"},
+                            {"status", status},
                             {"notes", model.notes},
                             {"stages", stages},
                             {"rows", writer.rows()},
@@ -317,6 +370,12 @@ int run_model(const Model& model, const RunOptions& opt) {
   nlohmann::json units = nlohmann::json::object();  // by channel: plots and reports label with them
   for (const auto& c : model.channels) units[c.name] = c.unit;
   summary["units"] = units;
+  nlohmann::json files = nlohmann::json::array();  // what the run wrote besides summary.json (static.json aside)
+  if (opt.csv) files.push_back("timeseries.csv");
+  if (opt.csv && !ranges.empty()) files.push_back("ranges.csv");
+  if (writer.hdf5()) files.push_back("results.h5");
+  if (writer.vtk()) files.push_back("animation.pvd"), summary["vtk_frames"] = writer.vtk()->frames();
+  summary["files"] = files;
   if (interrupted) {
     summary["interrupted_at"] = interrupted_at;  // simulated time of the last row written
     summary["signal"] = signal_name(stop_signal());
@@ -336,7 +395,10 @@ int run_model(const Model& model, const RunOptions& opt) {
               << "offdyn: results up to the failure are in " << opt.out_dir.string() << "/\n";
   } else if (!opt.quiet) {
     std::cerr << "offdyn: wrote " << writer.rows() << " rows to "
-              << (opt.out_dir / "timeseries.csv").string() << " and summary.json\n";
+              << (opt.out_dir / (opt.csv ? "timeseries.csv" : "results.h5")).string() << " and summary.json";
+    if (opt.csv && opt.hdf5) std::cerr << " (and results.h5)";
+    if (writer.vtk()) std::cerr << ", " << writer.vtk()->frames() << " frames to animation.pvd";
+    std::cerr << '\n';
   }
   return code;
 }

@@ -13,6 +13,9 @@ struct RunOptions {
   bool quiet = false;
   bool force = false;  // run even if a fixed step is above the stability limit
   bool strict = false; // a stage that ends with a warning fails the run (exit 3)
+  bool csv = true;     // timeseries.csv and ranges.csv
+  bool hdf5 = false;   // results.h5 (engine/hdf5_results.hpp)
+  bool vtk = false;    // the ParaView series even without output.vtk (engine/vtk_series.hpp)
   std::string scene_file;
   std::string case_name;
 };
@@ -22,7 +25,7 @@ struct RunOptions {
 constexpr int kExitInterrupted = 130;
 
 // Exit code: 0 success, 2 a fixed step above the stability limit (unless
-// force), 3 analysis failed (message on stderr, results kept), 130
+// force) or a format this build lacks (HDF5, VTK), 3 analysis failed (message on stderr, results kept), 130
 // interrupted (results up to the last sample kept, summary.json status
 // "interrupted").
 int run_model(const Model& model, const RunOptions& opt);

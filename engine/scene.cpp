@@ -1,5 +1,6 @@
 #include "engine/scene.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -54,7 +55,15 @@ const std::vector<ParamSpec>& top_level_specs() {
           param("range_times", PType::Numbers, "times at which ranges.csv holds the lines' values along arc length "
                 "(besides the end of each stage and the envelopes)").u("s"),
           param("divergence_limit", PType::Number,
-                "a state component beyond this magnitude stops the run as diverged").gt(0).def(1e8)}),
+                "a state component beyond this magnitude stops the run as diverged").gt(0).def(1e8),
+          param("vtk", PType::Object, "write a ParaView series (animation.pvd, vtk/): bodies, lines, ropes, the sea")
+              .with({param("dt", PType::Number, "interval between frames; default output.dt").u("s").gt(0),
+                     param("sea", PType::Bool, "the sea surface as a grid coloured by elevation, when there are waves")
+                         .def(true),
+                     param("sea_x", PType::Numbers, "[min, max] of the sea grid; default around the model at the start")
+                         .u("m").len({2}),
+                     param("sea_y", PType::Numbers, "[min, max] of the sea grid along y").u("m").len({2}),
+                     param("sea_points", PType::Numbers, "grid points [along x, along y]").len({2}).def({41, 41})})}),
       param("cases", PType::Object, "case name -> JSON merge patch (RFC 7386) of this scene"),
       param("constraints", PType::Object, "how the explicit solvers keep joints closed").with({
           param("baumgarte_alpha", PType::Number, "Baumgarte velocity term").u("1/s").ge(0).def(0.0),
@@ -440,6 +449,32 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
   model->output_dt = out.has("dt") ? out.number("dt") : 0.01;
   model->divergence_limit = out.has("divergence_limit") ? out.number("divergence_limit") : 1e8;
   if (out.has("range_times")) model->range_times = out.numbers("range_times");
+  if (out.has("vtk")) {
+    const ParamReader v = out.sub("vtk");
+    VtkSettings& vs = model->vtk;
+    vs.enabled = true;
+    if (v.has("dt")) vs.dt = v.number("dt");
+    if (v.has("sea")) vs.sea = v.flag("sea");
+    if (v.has("sea_x") != v.has("sea_y"))
+      v.error(v.has("sea_x") ? "sea_x" : "sea_y", "give sea_x and sea_y together", "", "both or neither");
+    if (v.has("sea_x") && v.has("sea_y")) {
+      const auto x = v.numbers("sea_x"), y = v.numbers("sea_y");
+      if (x.size() == 2 && y.size() == 2) {
+        vs.sea_extent = true, vs.x[0] = x[0], vs.x[1] = x[1], vs.y[0] = y[0], vs.y[1] = y[1];
+        if (!(x[1] > x[0])) v.error("sea_x", "max must exceed min", short_dump(v.raw("sea_x")), "[min, max]");
+        if (!(y[1] > y[0])) v.error("sea_y", "max must exceed min", short_dump(v.raw("sea_y")), "[min, max]");
+      }
+    }
+    if (v.has("sea_points")) {
+      const auto n = v.numbers("sea_points");
+      for (int i = 0; i < 2 && n.size() == 2; ++i) {
+        vs.points[i] = int(n[i]);
+        if (!(n[i] >= 2 && n[i] <= 2001 && n[i] == std::floor(n[i])))
+          v.error("sea_points", "grid points must be whole numbers from 2 to 2001", short_dump(v.raw("sea_points")),
+                  "[nx, ny], each 2 to 2001");
+      }
+    }
+  }
   layout(*model, diag);
   if (out.has("channels") && out.raw("channels").is_array()) {
     std::vector<std::string> known;

@@ -77,6 +77,21 @@ def read_ranges(path):
     return quantities, out
 
 
+def read_h5(path):
+    """results.h5 (offdyn run --format hdf5): header and columns as read_csv gives them."""
+    try:
+        import h5py
+    except ImportError as e:
+        raise Bad(f"this run wrote results.h5 only, and reading it needs h5py ({e}); on Debian: "
+                  "apt-get install python3-h5py")
+    with h5py.File(path, "r") as f:
+        header = ["time"] + list(f["channels"])  # in the order of the CSV columns
+        cols = {"time": [float(v) for v in f["time"][:]]}
+        for c in header[1:]:
+            cols[c] = [float(v) for v in f["channels"][c][:]]
+    return header, cols
+
+
 class Run:
     """The result files of one run directory."""
 
@@ -87,10 +102,15 @@ class Run:
         self.dir = run_dir
         self.summary = self._json("summary.json") or {}
         self.static = self._json("static.json")
-        ts = os.path.join(run_dir, "timeseries.csv")
-        self.header, self.cols = read_csv(ts) if os.path.isfile(ts) else ([], {})
+        ts, h5 = os.path.join(run_dir, "timeseries.csv"), os.path.join(run_dir, "results.h5")
+        if os.path.isfile(ts):
+            self.header, self.cols = read_csv(ts)
+        elif os.path.isfile(h5):  # a run with --format hdf5
+            self.header, self.cols = read_h5(h5)
+        else:
+            self.header, self.cols = [], {}
         if not self.header:
-            raise Bad(f"'{run_dir}' holds no timeseries.csv: not the folder of an offdyn run")
+            raise Bad(f"'{run_dir}' holds no timeseries.csv or results.h5: not the folder of an offdyn run")
         self.columns = [h for h in self.header if h != "time"]
         self.units = self.summary.get("units", {})
         self.ranges = {}
@@ -310,16 +330,24 @@ def cmd_report(run_dir):
     parts.append("<h2>Scene, case and solver settings</h2>\n" + table(["", ""], settings))
 
     rows = []
+    stats = s.get("channels", {})
+    # summary.json's statistics (docs/results.md): std always, the DAF after
+    # a static stage, Tz and the most probable maximum in irregular seas.
+    extra = [k for k in ("std", "daf", "upcrossing_period", "mpm_max") if any(k in (v or {}) for v in stats.values())]
     for c in run.columns:
         e = run.extremes(c)
+        more = [fmt((stats.get(c) or {}).get(k)) for k in extra]
         if e is None:
-            rows.append([fmt(c), fmt(run.unit(c))] + ["non-finite"] * 5)
+            rows.append([fmt(c), fmt(run.unit(c))] + ["non-finite"] * 5 + more)
             continue
         rows.append([fmt(c), fmt(run.unit(c)), fmt(e["min"]), fmt(e["t_min"]), fmt(e["max"]), fmt(e["t_max"]),
-                     fmt(e["mean"])])
-    parts.append("<h2>Summary</h2>\n<p>Over the output samples of timeseries.csv; the times are those of the "
+                     fmt(e["mean"])] + more)
+    names = {"std": "std", "daf": "DAF (max/static)", "upcrossing_period": "up-crossing period [s]",
+             "mpm_max": "most probable max"}
+    parts.append("<h2>Summary</h2>\n<p>Over the output samples of the run; the times are those of the "
                  "first sample at the extreme.</p>\n" +
-                 table(["column", "unit", "min", "time of min [s]", "max", "time of max [s]", "mean"], rows))
+                 table(["column", "unit", "min", "time of min [s]", "max", "time of max [s]", "mean"] +
+                       [names[k] for k in extra], rows))
 
     if run.static:
         cols = [c for c in run.columns if c in run.static]

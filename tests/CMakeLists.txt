@@ -23,6 +23,19 @@ target_compile_definitions(test_post PRIVATE OFFDYN_PYTHON_EXE="${OFFDYN_PYTHON}
 gtest_discover_tests(test_post WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
 add_dependencies(test_post offdyn)
 add_dependencies(test_robustness offdyn)
+# The result formats read back with VTK's and HDF5's own readers, where the build has them.
+add_executable(test_results test_results.cpp)
+target_link_libraries(test_results PRIVATE offdyn_test_util GTest::gtest_main)
+if(VTK_FOUND)
+  target_compile_definitions(test_results PRIVATE OFFDYN_HAVE_VTK)
+  target_link_libraries(test_results PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+endif()
+if(HDF5_FOUND)
+  target_compile_definitions(test_results PRIVATE OFFDYN_HAVE_HDF5)
+  target_link_libraries(test_results PRIVATE HDF5::HDF5)
+endif()
+gtest_discover_tests(test_results WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
+add_dependencies(test_results offdyn)
 
 # The allocation test replaces global operator new, so it has its own main.
 add_executable(test_no_alloc test_no_alloc.cpp)

@@ -162,6 +162,29 @@ class Line : public ForceElement {
     for (int k = 0; k < sdes(); ++k) s.push_back((k + 1) * l);
     return s;
   }
+  // The VTK series: the N + 1 nodes (the ends and the joints), the values
+  // at the joints; the end nodes carry those of the nearest joint.
+  bool draw(const EvalContext& ctx, const double* out, ElementDrawing& d) const override {
+    d.group = "lines";
+    d.covers_bodies = true;
+    const int n = sdes();
+    d.points.push_back(ctx.position({elems.front(), Vec3(-0.5 * l, 0, 0)}));
+    for (int k = 0; k < n; ++k)
+      d.points.push_back(0.5 * (ctx.position({elems[k], Vec3(0.5 * l, 0, 0)}) +
+                                ctx.position({elems[k + 1], Vec3(-0.5 * l, 0, 0)})));
+    d.points.push_back(ctx.position({elems.back(), Vec3(0.5 * l, 0, 0)}));
+    const char* names[] = {"tension", "bending_moment", "curvature", "torque", "von_mises"};
+    for (int q = 0; q < 5; ++q) {
+      std::vector<double> v(n + 2, NAN);
+      for (int k = 0; k < n; ++k) v[k + 1] = out[q * n + k];
+      if (n > 0) v.front() = v[1], v.back() = v[n];
+      d.point_values.push_back({names[q], std::move(v)});
+    }
+    std::vector<double> s(n + 2);
+    for (int k = 0; k <= n + 1; ++k) s[k] = k * l;
+    d.point_values.push_back({"arc_length", std::move(s)});
+    return true;
+  }
   std::vector<StiffnessEstimate> stiffness() const override {
     std::vector<StiffnessEstimate> s;
     for (int k = 0; k + 1 < int(elems.size()); ++k) {
