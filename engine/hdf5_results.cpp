@@ -5,6 +5,7 @@
 #ifdef OFFDYN_HAVE_HDF5
 #include <hdf5.h>
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #endif
@@ -16,7 +17,7 @@ namespace offdyn {
 bool Hdf5Results::available() { return false; }
 
 std::unique_ptr<Hdf5Results> Hdf5Results::open(const std::filesystem::path&, const std::vector<std::string>&,
-                                               const std::vector<std::string>&, std::string& err) {
+                                               const std::vector<std::string>&, std::string& err, long) {
   err = "this offdyn was built without HDF5: install libhdf5-dev (scripts/install-deps.sh) and rebuild, or use "
         "--format csv";
   return nullptr;
@@ -27,7 +28,7 @@ std::unique_ptr<Hdf5Results> Hdf5Results::open(const std::filesystem::path&, con
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr hsize_t kChunk = 1024;  // rows per chunk and per buffered block
+constexpr hsize_t kBlock = 1024;  // rows buffered before they are written
 
 // Variable-length UTF-8: h5py reads it as a str (a fixed-length one comes back as bytes).
 void string_attribute(hid_t obj, const char* name, const std::string& value) {
@@ -65,7 +66,11 @@ hid_t make_group(hid_t parent, const std::string& name) {
 
 class Writer : public Hdf5Results {
  public:
-  Writer(hid_t file, const std::vector<std::string>& columns, const std::vector<std::string>& units) : file_(file) {
+  // Chunks of the run's expected rows (16 to 4096): a chunk is allocated
+  // whole, so a short run with many columns would otherwise be mostly padding.
+  Writer(hid_t file, const std::vector<std::string>& columns, const std::vector<std::string>& units, long rows)
+      : file_(file) {
+    const hsize_t chunk = hsize_t(std::clamp(rows, 16L, 4096L));
     // Links in creation order, so that h5py lists the columns as timeseries.csv has them.
     const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
     H5Pset_link_creation_order(gcpl, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED);
@@ -74,7 +79,7 @@ class Writer : public Hdf5Results {
     const hsize_t zero = 0, unlimited = H5S_UNLIMITED;
     const hid_t space = H5Screate_simple(1, &zero, &unlimited);
     const hid_t props = H5Pcreate(H5P_DATASET_CREATE);
-    H5Pset_chunk(props, 1, &kChunk);
+    H5Pset_chunk(props, 1, &chunk);
     auto make = [&](hid_t parent, const std::string& name, const std::string& unit) {
       const hid_t d = H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, props, H5P_DEFAULT);
       string_attribute(d, "units", unit);
@@ -84,7 +89,7 @@ class Writer : public Hdf5Results {
     for (std::size_t j = 0; j < columns.size(); ++j) make(channels, columns[j], j < units.size() ? units[j] : "");
     H5Pclose(props), H5Sclose(space), H5Gclose(channels);
     buffer_.assign(sets_.size(), std::vector<double>());
-    for (auto& b : buffer_) b.reserve(kChunk);
+    for (auto& b : buffer_) b.reserve(kBlock);
     last_write_ = Clock::now();
   }
   ~Writer() override {
@@ -94,7 +99,7 @@ class Writer : public Hdf5Results {
   void row(double t, const double* values) override {
     buffer_[0].push_back(t);
     for (std::size_t j = 1; j < sets_.size(); ++j) buffer_[j].push_back(values[j - 1]);
-    if (buffer_[0].size() >= kChunk || std::chrono::duration<double>(Clock::now() - last_write_).count() > 0.5)
+    if (buffer_[0].size() >= kBlock || std::chrono::duration<double>(Clock::now() - last_write_).count() > 0.5)
       write_buffer(true);
   }
 
@@ -112,14 +117,16 @@ class Writer : public Hdf5Results {
     if (!static_cols_.empty()) {
       const hid_t g = make_group(file_, "static");
       const hid_t space = H5Screate(H5S_SCALAR);
+      const hid_t compact = H5Pcreate(H5P_DATASET_CREATE);  // the value in the object's header: no block of its own
+      H5Pset_layout(compact, H5D_COMPACT);
       for (std::size_t j = 0; j < static_cols_.size(); ++j) {
-        const hid_t d = H5Dcreate2(g, static_cols_[j].c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT,
+        const hid_t d = H5Dcreate2(g, static_cols_[j].c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, compact,
                                    H5P_DEFAULT);
         H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &static_values_[j]);
         if (!static_units_[j].empty()) string_attribute(d, "units", static_units_[j]);
         H5Dclose(d);
       }
-      H5Sclose(space), H5Gclose(g);
+      H5Pclose(compact), H5Sclose(space), H5Gclose(g);
     }
     if (ranges && !ranges->empty()) write_ranges(*ranges);
     string_attribute(file_, "scene", scene);
@@ -196,14 +203,15 @@ bool Hdf5Results::available() { return true; }
 
 std::unique_ptr<Hdf5Results> Hdf5Results::open(const std::filesystem::path& file,
                                                const std::vector<std::string>& columns,
-                                               const std::vector<std::string>& units, std::string& err) {
+                                               const std::vector<std::string>& units, std::string& err,
+                                               long rows) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported here, not printed by the library
   const hid_t f = H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (f < 0) {
     err = "cannot create '" + file.string() + "'";
     return nullptr;
   }
-  return std::make_unique<Writer>(f, columns, units);
+  return std::make_unique<Writer>(f, columns, units, rows);
 }
 
 #endif

@@ -25,8 +25,9 @@ class Hdf5Results {
  public:
   static bool available();  // built with HDF5
   // nullptr and a message in `err` if HDF5 is not built in or the file cannot be created.
+  // `rows` (the run's expected number of samples) sizes the chunks.
   static std::unique_ptr<Hdf5Results> open(const std::filesystem::path& file, const std::vector<std::string>& columns,
-                                           const std::vector<std::string>& units, std::string& err);
+                                           const std::vector<std::string>& units, std::string& err, long rows = 1024);
   virtual ~Hdf5Results() = default;
   // One output sample: `values` in the order of `columns`.
   virtual void row(double t, const double* values) = 0;

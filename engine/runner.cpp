@@ -239,6 +239,18 @@ std::string signal_name(int sig) {
 
 int run_model(const Model& model, const RunOptions& opt) {
   if (!step_is_stable(model, opt.force)) return 2;
+  {  // a format this build lacks: said before anything is written
+    std::string err;
+    if (opt.hdf5 && !Hdf5Results::available()) Hdf5Results::open({}, {}, {}, err);
+    if (!err.empty()) std::cerr << "offdyn: error: --format hdf5: " << err << '\n';
+    const bool vtk = (opt.vtk || model.vtk.enabled) && !VtkSeries::available();
+    if (vtk) {
+      std::string verr;
+      VtkSeries::open(model, {}, verr);
+      std::cerr << "offdyn: error: " << (opt.vtk ? "--vtk" : "/output/vtk") << ": " << verr << '\n';
+    }
+    if (!err.empty() || vtk) return 2;
+  }
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
   if (ec) {
@@ -265,7 +277,9 @@ int run_model(const Model& model, const RunOptions& opt) {
     std::string err;
     std::unique_ptr<Hdf5Results> h5;
     std::unique_ptr<VtkSeries> vtk;
-    if (opt.hdf5 && !(h5 = Hdf5Results::open(opt.out_dir / "results.h5", writer.names(), writer.units(), err))) {
+    long rows = 1;  // expected: every output interval of the dynamic stages, and each stage's end
+    for (const auto& st : model.stages) rows += 1 + (st.kind == Stage::Kind::Dynamic ? long(st.t_end / model.output_dt) : 0);
+    if (opt.hdf5 && !(h5 = Hdf5Results::open(opt.out_dir / "results.h5", writer.names(), writer.units(), err, rows))) {
       std::cerr << "offdyn: error: --format hdf5: " << err << '\n';
       return 2;
     }

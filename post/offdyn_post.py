@@ -267,6 +267,9 @@ def plot_ranges(plt, run, out_dir):
 def cmd_plot(run_dir, channels, out_dir, ranges_only):
     run = Run(run_dir)
     if ranges_only and not run.ranges:
+        if os.path.isfile(os.path.join(run_dir, "results.h5")) and "timeseries.csv" not in os.listdir(run_dir):
+            raise Bad(f"'{run_dir}' has no ranges.csv: the run wrote results.h5 only, and range graphs read "
+                      "ranges.csv (run with --format csv,hdf5)")
         raise Bad(f"'{run_dir}' has no ranges.csv: range graphs need a line in the scene")
     groups = {} if ranges_only else pick(run, channels)
     plt = need_matplotlib()

@@ -113,7 +113,7 @@ const char* kDrawnScene = R"JSON({
 })JSON";
 
 // Wavenumber of the 6 s wave in 50 m of water: omega^2 = g k tanh(k d) by Newton's method.
-double wavenumber(double omega, double d, double g) {
+[[maybe_unused]] double wavenumber(double omega, double d, double g) {
   double k = omega * omega / g;
   for (int i = 0; i < 50; ++i) {
     const double f = g * k * std::tanh(k * d) - omega * omega;
@@ -323,6 +323,7 @@ TEST(VtkSeries, SaysItIsUnavailable) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("built without VTK"), std::string::npos) << r.err;
   EXPECT_FALSE(offdyn::VtkSeries::available());
+  EXPECT_FALSE(std::filesystem::exists(tmp("vtk_none") + "/timeseries.csv"));  // said before anything is written
 }
 #endif
 
@@ -559,4 +560,45 @@ TEST(SummaryStatistics, IrregularSeaRunHasDafStdExtremeTimesAndMpm) {
   const json s2 = json::parse(read_text(snap + "/summary.json"))["channels"]["hoist.tension"];
   EXPECT_FALSE(s2.contains("daf") || s2.contains("upcrossing_period") || s2.contains("mpm_max")) << s2;
   EXPECT_TRUE(s2.contains("std") && s2.contains("t_max"));
+}
+
+// A failed run (a rope hauled in to its floor at t = 1 s, exit 3) keeps
+// every format up to the failure, and its partial results still plot.
+TEST(FailedRun, KeepsItsResultsInEveryFormatAndStillPlots) {
+  const std::string scene = write_scene("failed_haul", R"JSON({
+    "motions": { "haul": { "type": "expr", "value": "-0.5*t", "rate": "-0.5" } },
+    "bodies": [ { "name": "load", "type": "point_mass", "mass": 100, "position": [0, 0, -1],
+                  "shape": { "sphere": { "diameter": 0.3 } } } ],
+    "forces": [ { "name": "hoist", "type": "rope", "path": [[0, 0, 0], "load"], "EA": 1e5, "length": 1,
+                  "payout": "haul", "min_length": 0.5 } ],
+    "analysis": [ { "type": "dynamic", "t_end": 2, "solver": { "type": "rk4", "dt": 1e-4 } } ],
+    "output": { "dt": 0.05 } })JSON");
+  const std::string out = tmp("failed_run");
+  std::string args = " --quiet --out " + out;
+  if (offdyn::VtkSeries::available()) args += " --vtk";
+  if (offdyn::Hdf5Results::available()) args += " --format csv,hdf5";
+  const auto r = run_offdyn_cli("run " + scene + args);
+  ASSERT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("hauled in to its floor"), std::string::npos) << r.err;
+  const Csv csv = read_csv(out + "/timeseries.csv");
+  const std::size_t rows = csv.col.at("time").size();
+  EXPECT_NEAR(csv.col.at("time").back(), 1.0, 0.05 + 1e-9);  // the samples up to the stop at 1 s
+  const json summary = json::parse(read_text(out + "/summary.json"));
+  EXPECT_EQ(summary["status"], "failed");
+  if (offdyn::VtkSeries::available()) {
+    const auto frames = pvd_frames(out);
+    EXPECT_EQ(frames.size(), rows);  // a frame per output sample, all listed
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + frames.back().second));
+  }
+#ifdef OFFDYN_HAVE_HDF5
+  const hid_t f = H5Fopen((out + "/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(h5_vector(f, "/time").size(), rows);
+  EXPECT_EQ(h5_string_attribute(f, "/", "status"), "failed");
+  H5Fclose(f);
+#endif
+  const auto plot = run_offdyn_cli("plot " + out + " --channels hoist.tension");
+  ASSERT_EQ(plot.code, 0) << plot.err;
+  const json plots = json::parse(read_text(out + "/plots/plots.json"));
+  EXPECT_EQ(plots["rows"], rows);
 }
