@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages offdyn builds with (run as root).
 # python3-matplotlib: `offdyn plot`, `offdyn report` and the plot of `offdyn rao` (docs/results.md).
 # libvtk9-dev, libhdf5-dev: the ParaView series (--vtk) and results.h5 (--format hdf5), optional in
-# the build; python3-h5py: reading results.h5 in Python (docs/results.md, tests/test_results.cpp).
+# the build; python3-h5py: reading results.h5 in Python (docs/results.md, tests/test_results.cpp);
+# chromium: the test that opens the report in a headless browser (tests/test_post.cpp).
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
@@ -10,4 +11,4 @@ apt-get install -y -qq --no-install-recommends \
   cmake make g++ libeigen3-dev libsuitesparse-dev libsundials-dev \
   nlohmann-json3-dev libmuparser-dev libcli11-dev libgtest-dev libgmock-dev \
   libbenchmark-dev python3 python3-matplotlib python3-numpy \
-  libvtk9-dev libhdf5-dev python3-h5py >/dev/null
+  libvtk9-dev libhdf5-dev python3-h5py chromium >/dev/null

@@ -324,3 +324,42 @@ TEST(Post, RaoCheckPlotsTheTable) {
   EXPECT_EQ(h, 1116);  // six DOFs of 2.5 in, and 0.5 in
   EXPECT_GT(coloured_pixels({out + "/rao_check.png"}).at(0), 5000);  // 12 panels of 7 headings
 }
+
+// The report in a browser (headless Chromium, Debian's `chromium`): every
+// embedded plot decodes as an 800 x 420 image (their natural sizes read by
+// a script appended to a copy of the page, written into the DOM that
+// Chromium dumps), the page logs nothing to the console (Chromium writes
+// console messages to its log as CONSOLE lines), and a screenshot shows the
+// plots' coloured curves.
+TEST(Post, ReportRendersInHeadlessChromium) {
+  if (std::system("command -v chromium > /dev/null 2>&1") != 0) GTEST_SKIP() << "no chromium (scripts/install-deps.sh)";
+  const std::string run = snap_run();
+  const Result r = run_offdyn("report " + run);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::size_t plots = json::parse(read(run + "/plots/plots.json"))["figures"].size();
+  std::string page = read(run + "/report.html");
+  const std::string probe = run + "/report_probe.html";
+  page.replace(page.rfind("</body>"), 7,
+               "<script>addEventListener('load', () => document.body.setAttribute('data-images', "
+               "[...document.images].map(i => i.naturalWidth + 'x' + i.naturalHeight).join(',')));</script></body>");
+  std::ofstream(probe) << page;
+  const std::string chrome = "timeout 120 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars "
+                             "--user-data-dir=" + tmp("chromium_profile") + " ";
+  const std::string dom = tmp("report_dom"), log = tmp("report_console");
+  ASSERT_EQ(std::system((chrome + "--enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom file://" +
+                         probe + " > " + dom + " 2> " + log).c_str()), 0) << read(log);
+  const std::string d = read(dom);
+  const auto at = d.find("data-images=\"");
+  ASSERT_NE(at, std::string::npos) << "the page's load event did not run";
+  const std::string sizes = d.substr(at + 13, d.find('"', at + 13) - at - 13);
+  std::string expected;
+  for (std::size_t i = 0; i < plots; ++i) expected += i ? ",800x420" : "800x420";
+  EXPECT_EQ(sizes, expected);  // a broken image has natural size 0x0
+  EXPECT_EQ(read(log).find("CONSOLE"), std::string::npos) << read(log);
+  const std::string shot = tmp("report_shot") + ".png";
+  ASSERT_EQ(std::system((chrome + "--window-size=1000,2500 --screenshot=" + shot + " file://" + run +
+                         "/report.html > /dev/null 2>&1").c_str()), 0);
+  EXPECT_EQ(png_size(shot), std::make_pair(1000, 2500));
+  // A curve 1 px wide across a plot is ~600 coloured pixels; the page around the plots is grey.
+  EXPECT_GT(coloured_pixels({shot}).at(0), long(300 * plots));
+}
