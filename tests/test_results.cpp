@@ -602,3 +602,19 @@ TEST(FailedRun, KeepsItsResultsInEveryFormatAndStillPlots) {
   const json plots = json::parse(read_text(out + "/plots/plots.json"));
   EXPECT_EQ(plots["rows"], rows);
 }
+
+// A drawing-only shape is checked as a rigid body's is: exactly one solid,
+// positive sizes, unknown keys refused (exit 2 at the JSON pointer).
+TEST(BodyShape, DrawingOnlyShapesAreChecked) {
+  const std::string scene = write_scene("shape_bad", R"JSON({
+    "bodies": [
+      { "name": "hook", "type": "point_mass", "mass": 1, "shape": { "box": [1, 1, 1], "sphere": { "diameter": 1 } } },
+      { "name": "deck", "type": "kinematic", "shape": { "cylinder": { "diameter": -1, "length": 2 } } },
+      { "name": "pad", "type": "kinematic", "shape": { "cone": { "diameter": 1 } } } ],
+    "analysis": [ { "type": "dynamic", "t_end": 0.1 } ] })JSON");
+  const auto r = run_offdyn_cli("validate " + scene);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("/bodies/0/shape: give exactly one of box, cylinder, sphere"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/bodies/1/shape/cylinder/diameter"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/bodies/2/shape/cone"), std::string::npos) << r.err;
+}
