@@ -92,6 +92,35 @@ def read_h5(path):
     return header, cols
 
 
+def read_h5_ranges(path):
+    """/ranges of results.h5 -> (quantities, {line: {kind: {col: [..]}}}) as read_ranges gives them; of
+    a recurring kind (static, static_2, ...: a staged analysis) the last."""
+    import h5py
+    out, quantities = {}, []
+    with h5py.File(path, "r") as f:
+        if "ranges" not in f:
+            return quantities, out
+        for line, g in f["ranges"].items():
+            s = [float(v) for v in g["arc_length"][:]]
+            last = {}
+            for name, snap in g.items():
+                if name == "arc_length":
+                    continue
+                base, _, n = name.rpartition("_")
+                kind, order = (base, int(n)) if n.isdigit() and base else (name, 1)
+                if order >= last.get(kind, (0, None))[0]:
+                    last[kind] = (order, snap)
+            for kind, (_, snap) in last.items():
+                label = kind if kind in ("min", "max", "static") else f"{kind} t={snap.attrs['time']:.10g}"
+                d = {"arc_length": s}
+                for q, v in snap.items():
+                    d[q] = [float(x) for x in v[:]]
+                    if q not in quantities:
+                        quantities.append(q)
+                out.setdefault(line, {})[label] = d
+    return quantities, out
+
+
 class Run:
     """The result files of one run directory."""
 
@@ -117,6 +146,10 @@ class Run:
         for f in sorted(os.listdir(run_dir)):
             if f.startswith("ranges") and f.endswith(".csv"):
                 self.ranges[f] = read_ranges(os.path.join(run_dir, f))
+        if not self.ranges and not os.path.isfile(ts) and os.path.isfile(h5):
+            quantities, lines = read_h5_ranges(h5)
+            if lines:
+                self.ranges["results.h5"] = (quantities, lines)
         self.case = self.summary.get("case", "")
         scene = self.summary.get("scene", "")
         self.name = os.path.splitext(os.path.basename(scene))[0] if scene else os.path.basename(
@@ -267,10 +300,7 @@ def plot_ranges(plt, run, out_dir):
 def cmd_plot(run_dir, channels, out_dir, ranges_only):
     run = Run(run_dir)
     if ranges_only and not run.ranges:
-        if os.path.isfile(os.path.join(run_dir, "results.h5")) and "timeseries.csv" not in os.listdir(run_dir):
-            raise Bad(f"'{run_dir}' has no ranges.csv: the run wrote results.h5 only, and range graphs read "
-                      "ranges.csv (run with --format csv,hdf5)")
-        raise Bad(f"'{run_dir}' has no ranges.csv: range graphs need a line in the scene")
+        raise Bad(f"'{run_dir}' has no ranges.csv (nor ranges in results.h5): range graphs need a line in the scene")
     groups = {} if ranges_only else pick(run, channels)
     plt = need_matplotlib()
     out_dir = out_dir or os.path.join(run_dir, "plots")

@@ -406,6 +406,25 @@ TEST(Hdf5Results, HoldsTheCsvColumnsWithUnitsStaticsAndRanges) {
       expect_close(h5_vector(f, path), v, 1e-9, path);
     }
   H5Fclose(f);
+  // Range graphs of a run that has results.h5 alone show what ranges.csv holds.
+  const std::string alone = out + "/h5_only";
+  std::filesystem::create_directories(alone);
+  for (const char* file : {"results.h5", "summary.json"})
+    std::filesystem::copy_file(out + "/" + file, alone + "/" + file);
+  const auto plot = run_offdyn_cli("plot " + alone + " --ranges");
+  ASSERT_EQ(plot.code, 0) << plot.err;
+  const json figures = json::parse(read_text(alone + "/plots/plots.json"))["figures"];
+  ASSERT_EQ(figures.size(), 3u);  // tension, bending moment, von Mises
+  for (const auto& fig : figures) {
+    const std::string q = fig["channel"].get<std::string>().substr(5);  // "pipe."
+    ASSERT_EQ(fig["series"].size(), 4u);  // min, max, static, end
+    for (const auto& ser : fig["series"]) {
+      const std::string label = ser["label"];
+      const auto& v = kind.at(label.substr(0, label.find(' ')))[q];
+      EXPECT_NEAR(ser["max"].get<double>(), *std::max_element(v.begin(), v.end()), 1e-9 * std::abs(ser["max"].get<double>()))
+          << q << ' ' << label;
+    }
+  }
 }
 
 TEST(Hdf5Results, AloneReplacesTheCsvAndReadsWithH5py) {
@@ -422,6 +441,13 @@ TEST(Hdf5Results, AloneReplacesTheCsvAndReadsWithH5py) {
   EXPECT_EQ(long(T.size()), summary["rows"].get<long>());
   EXPECT_EQ(*std::max_element(T.begin(), T.end()), summary["channels"]["hoist.tension"]["max"].get<double>());
   H5Fclose(f);
+  // `offdyn plot` reads the time series from results.h5 when there is no CSV.
+  const auto plot = run_offdyn_cli("plot " + out);
+  ASSERT_EQ(plot.code, 0) << plot.err;
+  const json figures = json::parse(read_text(out + "/plots/plots.json"))["figures"];
+  ASSERT_EQ(figures.size(), 3u);
+  EXPECT_EQ(figures[0]["series"][0]["points"], summary["rows"]);
+  EXPECT_EQ(figures[0]["series"][0]["max"].get<double>(), summary["channels"]["hoist.tension"]["max"].get<double>());
   // The example of docs/results.md, as written there but for the folder, where h5py is installed.
   if (std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") != 0) GTEST_SKIP() << "no python3-h5py";
   const std::string doc = read_text(src("docs/results.md"));
