@@ -20,12 +20,12 @@ class StaticSolver;
 // One output channel: a body quantity or a slot of an element's outputs.
 struct Channel {
   enum class Source { BodyPosition, BodyVelocity, BodyAcceleration, BodyAngularVelocity,
-                      BodyEuler, Element };
+                      BodyEuler, Element, Sum };
   std::string name;  // "hoist.tension", "load.position"
   int size = 1;
   std::string unit;
   Source source = Source::Element;
-  int index = 0;     // body index, or offset into the element output buffer
+  int index = 0;     // body index, offset into the element output buffer, or (Sum) index into Model::sum_terms
   std::string object, object_type;  // what outputs it ("hook", "point_mass"), for listings
   std::string doc;                  // one line, where the element gives one
   bool indexed = false;             // components .0 .1 ... even for 3 of them (values along a line, per segment)
@@ -79,6 +79,9 @@ struct Model {
   int output_size = 0;
   int state_size = 0;
   std::vector<Channel> channels;  // every channel the model can output
+  // Per channel of kind Sum (output.sums): the offsets into the element
+  // output buffer of the channels it adds up.
+  std::vector<std::vector<int>> sum_terms;
   std::vector<Stage> stages;
   double output_dt = 0.01;
   std::vector<std::string> output_channels;  // selected names; empty: all

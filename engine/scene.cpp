@@ -54,7 +54,9 @@ const std::vector<ParamSpec>& top_level_specs() {
           param("range_times", PType::Numbers, "times at which ranges.csv holds the lines' values along arc length "
                 "(besides the end of each stage and the envelopes)").u("s"),
           param("divergence_limit", PType::Number,
-                "a state component beyond this magnitude stops the run as diverged").gt(0).def(1e8)}),
+                "a state component beyond this magnitude stops the run as diverged").gt(0).def(1e8),
+          param("sums", PType::Object, "channel name -> the element channels it adds up, component by component "
+                "('*' matches any characters): {\"leg1.force\": [\"leg1_support.force\", \"leg1_lift.force\"]}")}),
       param("cases", PType::Object, "case name -> JSON merge patch (RFC 7386) of this scene"),
       param("constraints", PType::Object, "how the explicit solvers keep joints closed").with({
           param("baumgarte_alpha", PType::Number, "Baumgarte velocity term").u("1/s").ge(0).def(0.0),
@@ -441,6 +443,8 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
   model->divergence_limit = out.has("divergence_limit") ? out.number("divergence_limit") : 1e8;
   if (out.has("range_times")) model->range_times = out.numbers("range_times");
   layout(*model, diag);
+  if (out.has("sums"))
+    add_sum_channels(*model, out.raw("sums"), out.ptr("sums"), diag, [&b](const std::string& n) { return b.failed(n); });
   if (out.has("channels") && out.raw("channels").is_array()) {
     std::vector<std::string> known;
     for (const auto& c : model->channels)

@@ -1,6 +1,7 @@
 // Reading a scene file, applying a case, and compiling it into a Model.
 #pragma once
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -48,6 +49,12 @@ std::vector<std::filesystem::path> scene_plugins(const json& scene, const std::f
 // Compiles a (case-merged) scene. Returns null when diag has errors.
 std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Diagnostics& diag,
                                      const std::filesystem::path& base_dir);
+
+// The scene's `output.sums` (at `ptr`) as channels of kind Sum, appended to
+// m.channels after the element channels are laid out; `failed` says whether
+// an item's entry had errors (a term naming it is then not reported again).
+void add_sum_channels(Model& m, const json& sums, const std::string& ptr, Diagnostics& diag,
+                      const std::function<bool(const std::string&)>& failed);
 
 // JSON Schema of the whole scene format, from the registry.
 json scene_schema(const Registry& reg);

@@ -93,7 +93,8 @@ void System::sample(double t, const double* y, const std::vector<const Channel*>
   --rhs_count_;  // sampling is not counted as solver work
   int col = 0;
   for (const Channel* c : channels) {
-    const BodyKin* k = c->source == Channel::Source::Element ? nullptr : &ws_.kin[c->index];
+    const bool element = c->source == Channel::Source::Element || c->source == Channel::Source::Sum;
+    const BodyKin* k = element ? nullptr : &ws_.kin[c->index];
     Vec3 v = Vec3::Zero();
     switch (c->source) {
       case Channel::Source::BodyPosition: v = k->r; break;
@@ -108,6 +109,13 @@ void System::sample(double t, const double* y, const std::vector<const Channel*>
       }
       case Channel::Source::Element:
         for (int j = 0; j < c->size; ++j) row[col++] = ws_.outputs[c->index + j];
+        continue;
+      case Channel::Source::Sum:  // output.sums: element channels added component by component
+        for (int j = 0; j < c->size; ++j) {
+          double s = 0;
+          for (int off : model_.sum_terms[c->index]) s += ws_.outputs[off + j];
+          row[col++] = s;
+        }
         continue;
     }
     for (int j = 0; j < 3; ++j) row[col++] = v[j];
