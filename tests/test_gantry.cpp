@@ -79,7 +79,7 @@ struct ChannelLog : OutputSink {
   }
 };
 
-struct Run {
+struct SimRun {
   std::unique_ptr<Model> model;
   std::unique_ptr<System> sys;
   std::unique_ptr<ChannelLog> log;
@@ -87,8 +87,8 @@ struct Run {
   std::string error;
 };
 
-Run run(const json& scene, const std::vector<std::string>& channels) {
-  Run r;
+SimRun simulate(const json& scene, const std::vector<std::string>& channels) {
+  SimRun r;
   r.model = test::compile_ok(scene.dump());
   if (!r.model) return r;
   r.sys = std::make_unique<System>(*r.model);
@@ -116,16 +116,15 @@ struct Profile {
 // ---- rail friction -------------------------------------------------------
 
 namespace {
-// A 1 t block on a rail along x (friction mu = 0.02 along x only, as the
-// gantry's legs), pulled along x by P = r t.
+// A 1 t block (a point mass: no tilt under the pull, so that its velocity
+// is its contact's) on a rail along x (friction mu = 0.02 along x only, as
+// the gantry's legs), pulled along x by P = r t.
 constexpr double kMu = 0.02, kVeps = 1e-3, kMass = 1000, kRate = 10;
 std::string block(const std::string& extra = "") {
   return R"({ "gravity": [0, 0, -9.81],
     "motions": { "pull": { "type": "expr", "value": ")" + num(kRate) + R"(*t", "rate": ")" + num(kRate) + R"(" } },
-    "bodies": [ { "name": "block", "type": "rigid", "mass": 1000, "inertia": [100, 100, 100],
-                  "position": [0, 0, )" + num(0.5 - kMass * kG / (4 * 1e8)) + R"(] } ],
-    "forces": [ { "name": "rail", "type": "contact", "body": "block",
-                  "points": [[0.5, 0.5, -0.5], [-0.5, 0.5, -0.5], [-0.5, -0.5, -0.5], [0.5, -0.5, -0.5]],
+    "bodies": [ { "name": "block", "type": "point_mass", "mass": 1000, "position": [0, 0, )" + num(-kMass * kG / 1e8) + R"(] } ],
+    "forces": [ { "name": "rail", "type": "contact", "body": "block", "points": [[0, 0, 0]],
                   "surface": { "normal": [0, 0, 1], "x_axis": [1, 0, 0] }, "stiffness": 1e8, "damping": 2e5,
                   "friction": { "x": 0.02, "y": 0 }, "friction_velocity": 0.001 },
                 { "name": "pull", "type": "external", "body": "block", "force": ["pull", 0, 0] } )" + extra + R"( ],
@@ -137,15 +136,16 @@ std::string block(const std::string& extra = "") {
 TEST(GantryRail, ABlockUnderARisingPullSlidesFromMuN) {
   // mu N = 196.2 N is reached at t_c = mu m g / r = 19.62 s. Below it the
   // block creeps at the regularised law's speed v_eps atanh(P / mu N) (the
-  // pull rises slowly against the law's relaxation rate mu N / (m v_eps) =
-  // 196/s, so the creep is quasi-static: the lag is r / (mu N) of a second,
-  // 5 %, of the time to change P by mu N / 196... well below 1e-3 of v).
+  // pull rises slowly against the law's relaxation rate mu N (1 - u^2) /
+  // (m v_eps), u = P / mu N, so the creep is quasi-static, lagging by
+  // m v_eps^2 r / (mu N)^2 / (1 - u^2)^2 (0.26 um/s at rest, 5 % of v_eps at
+  // u = 0.9); the next order of the lag is below 5 % of it there.
   // From t_c on, Coulomb's law gives m v' = r t - mu N, v = r (t - t_c)^2 / (2 m):
   // the regularised block leads it by the few v_eps it had at t_c (the
   // transition lasts about sqrt(m v_eps / r) = 0.3 s), so 5 s later (v = 125
   // v_eps) it is within 10 v_eps of it, and its acceleration is Coulomb's to
   // the integrator's accuracy (tanh(125) = 1 in doubles).
-  Run r = run(json::parse(block()), {"block.velocity", "rail.friction_force", "rail.normal_force"});
+  SimRun r = simulate(json::parse(block()), {"block.velocity", "rail.friction_force", "rail.normal_force"});
   ASSERT_TRUE(r.model);
   ASSERT_EQ(r.error, "");
   const double muN = kMu * kMass * kG, tc = muN / kRate;
@@ -154,8 +154,10 @@ TEST(GantryRail, ABlockUnderARisingPullSlidesFromMuN) {
     const double t = r.log->t[i], v = r.log->at(i, 0, 0), P = kRate * t;
     EXPECT_NEAR(r.log->at(i, 2), kMass * kG, 1e-6 * kMass * kG);  // the pull is along the rail plane: N = m g
     EXPECT_LE(std::abs(r.log->at(i, 1, 0)), muN * (1 + 1e-12));     // friction never beyond mu N
-    if (P < 0.95 * muN && t > 1) {
-      EXPECT_NEAR(v, kVeps * std::atanh(P / muN), 1e-3 * kVeps) << "t = " << t;
+    if (P < 0.9 * muN && t > 1) {
+      // quasi-static creep, and its lag behind the rising pull to first order
+      const double u = P / muN, lag = -kMass * kVeps * kVeps * kRate / (muN * muN) / ((1 - u * u) * (1 - u * u));
+      EXPECT_NEAR(v, kVeps * std::atanh(u) + lag, 0.05 * std::abs(lag) + 1e-12) << "t = " << t;
       ++checked;
     }
     if (t > tc + 4.0) {
@@ -186,20 +188,21 @@ TEST(GantryRail, FrictionErrorShrinksWithSlipSpeedAndLeavesTheRailFreeAcross) {
   // there is no friction at any speed.
   test::Probe p(block());
   ASSERT_TRUE(p.model);
-  const double muN = kMu * kMass * kG;
   double last = 1;
   for (double v : {0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3, 16e-3, 50e-3}) {
     p.set_velocity("block", Vec3(v, 0.3, 0));
     const auto F = p.ch("rail.friction_force");
-    const double err = 1 + F[0] / muN;  // F[0] < 0: against the motion
-    std::printf("v = %5.1f v_eps: friction %.6f mu N, shortfall %.3e\n", v / kVeps, -F[0] / muN, err);
+    const double N = p.ch("rail.normal_force")[0];
+    EXPECT_NEAR(N, kMass * kG, 1e-9 * kMass * kG);
+    const double err = 1 + F[0] / (kMu * N);  // F[0] < 0: against the motion
+    std::printf("v = %5.1f v_eps: friction %.6f mu N, shortfall %.3e\n", v / kVeps, -F[0] / (kMu * N), err);
     EXPECT_GE(err, 0);
     EXPECT_LT(err, last);
-    EXPECT_LE(err, 2 * std::exp(-2 * v / kVeps) * (1 + 1e-9) + 1e-15);
+    EXPECT_LE(err, 2 * std::exp(-2 * v / kVeps) * (1 + 1e-9) + 4e-16);  // + round-off of 1 + F/(mu N)
     EXPECT_EQ(F[1], 0.0);
     last = err;
   }
-  EXPECT_LT(last, 1e-15);
+  EXPECT_LT(last, 4e-16);
 }
 
 // ---- the travel drive on a calm deck --------------------------------------
@@ -219,46 +222,54 @@ json calm_travel(bool load_fixed) {
 
 TEST(GantryDrive, ForceInputOnACalmDeckIsInertiaPlusFriction) {
   // V13. With the load fixed to the frame (one rigid body of M = 660 t) and
-  // the drives moving P1 and P4 as delta(t), the frame's acceleration is
-  // a(t) = 6 v_n t (T_r - t) / T_r^3 along the rail, and the only other forces
-  // along it are the legs' friction, mu N_i tanh(v / v_eps) each, summing to
-  // mu M g once it slides (the normal forces shift between the legs under
-  // the inertia's moment but their sum stays M g on a calm deck). So
-  // drive1 + drive4 = M a(t) + mu M g. Once v > 20 v_eps (t > 2.3 s) the
-  // regularisation is below 1e-17; what is left is the frame's pitching on
-  // its supports under the moment of the inertia forces (tilts of 1e-6 rad,
-  // accelerations of 1e-5 m/s^2 at the centre of mass): 1e-3 of M a_max.
-  Run r = run(calm_travel(true), {"drive1.force", "drive4.force", "frame.velocity"});
+  // the drives moving P1 and P4 as delta(t), the gantry accelerates at
+  // a(t) = 6 v_n t (T_r - t) / T_r^3 along the rail, and the only other
+  // forces along it are the legs' friction, mu N_i tanh(v / v_eps) each,
+  // summing to mu M g once it slides (the normal forces shift between the
+  // legs under the inertia's moment, but their sum stays M g on a calm deck).
+  // So drive1 + drive4 = M a(t) + mu M g. Two checks once v > 20 v_eps
+  // (t > 2.3 s, where tanh differs from 1 by 1e-17):
+  // - the momentum balance with the centre of mass's own acceleration and
+  //   the normal forces' sum, m a_x + mu (M g + m a_z) summed over the two
+  //   bodies: exact but for the integrator (rk4 at 0.25 ms: 1e-3 N);
+  // - the closed form M a(t) + mu M g: the jerk steps of eq. 9.36 at t = 0
+  //   and T_r (6 v_n / T_r^2 = 8.3 mm/s^3) set the frame pitching on its
+  //   supports (omega = 38 rad/s, lightly damped), which moves the centre of
+  //   mass 12 m up by about (jerk / omega) = 2.2e-4 m/s^2: 145 N, 1.8 % of
+  //   M a_max = 8.25 kN, which the closed form leaves out; 3 % is allowed.
+  SimRun r = simulate(calm_travel(true), {"drive1.force", "drive4.force", "frame.acceleration", "load.acceleration"});
   ASSERT_TRUE(r.model);
   ASSERT_EQ(r.error, "");
   const json s = calm_travel(true);
-  const double M = param(s, "m_F") + param(s, "m_L"), mu = param(s, "mu");
+  const double mF = param(s, "m_F"), mL = param(s, "m_L"), M = mF + mL, mu = param(s, "mu");
   const Profile pr;
-  double worst = 0;
+  double worst_balance = 0, worst_closed = 0;
   int n = 0;
   for (std::size_t i = 0; i < r.log->t.size(); ++i) {
     const double t = r.log->t[i];
     if (pr.v(t) < 20e-3 && t < pr.Tr) continue;  // not sliding yet: v < 20 v_eps
     const double F = r.log->at(i, 0, 0) + r.log->at(i, 1, 0);
-    const double expected = M * pr.acc(t) + mu * M * kG;
-    worst = std::max(worst, std::abs(F - expected));
-    EXPECT_NEAR(r.log->at(i, 2, 0), pr.v(t), 1e-6);  // the frame follows the profile
+    const double max = mF * r.log->at(i, 2, 0) + mL * r.log->at(i, 3, 0);
+    const double maz = mF * r.log->at(i, 2, 2) + mL * r.log->at(i, 3, 2);
+    worst_balance = std::max(worst_balance, std::abs(F - (max + mu * (M * kG + maz))));
+    worst_closed = std::max(worst_closed, std::abs(F - (M * pr.acc(t) + mu * M * kG)));
     ++n;
   }
-  std::printf("drive force vs M a + mu M g: worst %.3f N of M a_max = %.1f N, mu M g = %.1f N (%d samples)\n", worst,
-              M * 1.5 * pr.vn / pr.Tr, mu * M * kG, n);
+  const double Ma = M * 1.5 * pr.vn / pr.Tr;
+  std::printf("drive force: momentum balance worst %.2e N; against M a + mu M g worst %.1f N = %.2f %% of M a_max = %.0f N "
+              "(mu M g = %.0f N; %d samples)\n", worst_balance, worst_closed, 100 * worst_closed / Ma, Ma, mu * M * kG, n);
   EXPECT_GT(n, 600);
-  EXPECT_LT(worst, 1e-3 * M * 1.5 * pr.vn / pr.Tr);
+  EXPECT_LT(worst_balance, 1.0);
+  EXPECT_LT(worst_closed, 0.03 * Ma);
 }
 
 TEST(GantryDrive, WithTheLoadHangingTheDriveCarriesTheLoadsOwnAcceleration) {
   // With the load on its ropes it lags and swings (a pendulum of 7.2 m), so
-  // the drive force is m_F a(t) + m_L a_L(t) + mu M g with a_L the load's own
-  // acceleration along the rail: the ropes and guides pass the load's
-  // inertia to the frame. The frame's own pitching and the load's vertical
-  // motion (it rises as it swings, changing the normal forces' sum by
-  // m_L a_Lz, times mu) leave 1e-2 of m_L a_max.
-  Run r = run(calm_travel(false), {"drive1.force", "drive4.force", "load.acceleration", "frame.velocity"});
+  // the drive force is m_F a_F + m_L a_L + mu (M g + m_F a_Fz + m_L a_Lz)
+  // with each body's own acceleration: the ropes and guides pass the load's
+  // inertia to the frame. The balance is exact but for the integrator; the
+  // load's acceleration differs from the frame's by a good part of a(t).
+  SimRun r = simulate(calm_travel(false), {"drive1.force", "drive4.force", "frame.acceleration", "load.acceleration"});
   ASSERT_TRUE(r.model);
   ASSERT_EQ(r.error, "");
   const json s = calm_travel(false);
@@ -269,14 +280,14 @@ TEST(GantryDrive, WithTheLoadHangingTheDriveCarriesTheLoadsOwnAcceleration) {
     const double t = r.log->t[i];
     if (pr.v(t) < 20e-3 && t < pr.Tr) continue;
     const double F = r.log->at(i, 0, 0) + r.log->at(i, 1, 0);
-    const double aL = r.log->at(i, 2, 0), aLz = r.log->at(i, 2, 2);
-    worst = std::max(worst, std::abs(F - (mF * pr.acc(t) + mL * aL + mu * ((mF + mL) * kG + mL * aLz))));
+    const double aF = r.log->at(i, 2, 0), aFz = r.log->at(i, 2, 2), aL = r.log->at(i, 3, 0), aLz = r.log->at(i, 3, 2);
+    worst = std::max(worst, std::abs(F - (mF * aF + mL * aL + mu * ((mF + mL) * kG + mF * aFz + mL * aLz))));
     swing = std::max(swing, std::abs(aL - pr.acc(t)));
   }
-  std::printf("hanging load: worst %.3f N; the load's acceleration differs from the frame's by up to %.5f m/s^2\n",
+  std::printf("hanging load: momentum balance worst %.2e N; the load's acceleration differs from a(t) by up to %.5f m/s^2\n",
               worst, swing);
-  EXPECT_GT(swing, 1e-3);  // the load does swing: the fixed-load formula would not hold
-  EXPECT_LT(worst, 1e-2 * mL * 1.5 * pr.vn / pr.Tr);
+  EXPECT_GT(swing, 0.1 * 1.5 * pr.vn / pr.Tr);  // the load does swing: the fixed-load closed form would not hold
+  EXPECT_LT(worst, 1.0);
 }
 
 // ---- clearances ------------------------------------------------------------
@@ -330,7 +341,7 @@ TEST(GantryClearance, AMassRattlesFreelyAcrossTheGapAndBouncesOffTheStiffness) {
   // comes back at -v0 and reaches the other stop 2 g / v0 later. RK4 at 1e-5 s
   // resolves the contact with 3000 steps: the event times are found to the
   // output interval, 1e-4 s, and the peaks to 1e-3.
-  Run r = run(json::parse(rattle()), {"m.position", "m.velocity", "pos.normal_force", "neg.normal_force"});
+  SimRun r = simulate(json::parse(rattle()), {"m.position", "m.velocity", "pos.normal_force", "neg.normal_force"});
   ASSERT_TRUE(r.model);
   ASSERT_EQ(r.error, "");
   const double tc = M_PI * std::sqrt(kM / kKStop), t_free = kGap / kV0;
@@ -475,7 +486,10 @@ TEST(GantrySupports, ALegLiftsOffBeyondTheTippingMomentAndLandsAgain) {
         ch.push_back("leg" + std::to_string(i) + "_antilift.normal_force"),
         ch.push_back("leg" + std::to_string(i) + "_support.penetration");
   ch.push_back("tilt.moment");
-  Run r = run(s, ch);
+  ch.push_back("frame.euler_zyx");
+  ch.push_back("frame.position");
+  ch.push_back("load.position");
+  SimRun r = simulate(s, ch);
   ASSERT_TRUE(r.model);
   ASSERT_EQ(r.error, "");
   const ChannelLog& L = *r.log;
@@ -483,17 +497,25 @@ TEST(GantrySupports, ALegLiftsOffBeyondTheTippingMomentAndLandsAgain) {
   auto lift = [&](std::size_t i, int leg) { return L.at(i, 3 * (leg - 1) + 1); };
   auto pen = [&](std::size_t i, int leg) { return L.at(i, 3 * (leg - 1) + 2); };
   auto M = [&](std::size_t i) { return L.at(i, 12, 0); };
+  // The frame's roll since the equilibrium, and the height of the centre of
+  // mass above the feet: tilted by phi, the weight moves sideways by h phi
+  // and adds W h phi to the moment (second order: 1.3 mm, 3e-4 of W b at
+  // half the tipping moment, more than the 1e-4 the shares are checked to).
+  auto roll = [&](std::size_t i) { return L.at(i, 13, 0) - L.at(0, 13, 0); };
+  const double h = (mF * L.at(0, 14, 2) + mL * L.at(0, 15, 2)) / (mF + mL);  // the feet are at z = 0 to 2 mm
   // Static shares: the first sample (the equilibrium the dynamic stage starts from).
   const double F1 = N(0, 1), F2 = N(0, 2);
   const int first = F1 < F2 ? 1 : 2, second = 3 - first;
   const double M1 = 4 * b * std::min(F1, F2);
-  double M_first = -1, M_both = -1;
+  double M_first = -1, M_both = -1, worst_share = 0;
   bool rested = false;
   for (std::size_t i = 1; i < L.t.size(); ++i) {
     const double t = L.t[i];
     if (M(i) < 0.9 * M1 && t < T / 2) {
-      EXPECT_NEAR(N(i, 1), F1 - M(i) / (4 * b), 1e-4 * F1) << "t = " << t;
-      EXPECT_NEAR(N(i, 2), F2 - M(i) / (4 * b), 1e-4 * F2) << "t = " << t;
+      const double Mt = M(i) + W * h * roll(i);
+      EXPECT_NEAR(N(i, 1), F1 - Mt / (4 * b), 1e-4 * F1) << "t = " << t;
+      EXPECT_NEAR(N(i, 2), F2 - Mt / (4 * b), 1e-4 * F2) << "t = " << t;
+      worst_share = std::max({worst_share, std::abs(N(i, 1) - F1 + Mt / (4 * b)), std::abs(N(i, 2) - F2 + Mt / (4 * b))});
     }
     if (t < T / 2 && M_first < 0 && N(i, first) == 0) M_first = M(i);
     if (t < T / 2 && M_both < 0 && N(i, 1) == 0 && N(i, 2) == 0) M_both = M(i);
@@ -504,9 +526,12 @@ TEST(GantrySupports, ALegLiftsOffBeyondTheTippingMomentAndLandsAgain) {
       EXPECT_LT(pen(i, 2), 0.0);
       rested |= lift(i, 1) > 0 && lift(i, 2) > 0;  // held down by the anti-lift stops
     }
-    if (M(i) < 0.98 * Mtip) EXPECT_GT(N(i, second), 0.0) << "t = " << t;
+    if (M(i) < 0.98 * Mtip && t < T / 2) {  // rising: the second leg still stands
+      EXPECT_GT(N(i, second), 0.0) << "t = " << t;
+    }
   }
-  std::printf("first lift-off (leg %d) at M = %.4f MN m (4 b F_s = %.4f); both at %.4f MN m (M_tip = %.4f)\n", first,
+  std::printf("standing: shares within %.1f N of F_s - M/(4b); first lift-off (leg %d) at M = %.4f MN m "
+              "(4 b F_s = %.4f); both at %.4f MN m (M_tip = %.4f)\n", worst_share, first,
               M_first / 1e6, M1 / 1e6, M_both / 1e6, Mtip / 1e6);
   EXPECT_NEAR(M_first, M1, 0.01 * M1);
   EXPECT_NEAR(M_both, Mtip, 0.02 * Mtip);
