@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """Peaks of the gantry's channels in a finished run (models/gantry/README.md).
 
-Usage: models/gantry/peaks.py RUN_DIR [T_FROM]
+Usage: models/gantry/peaks.py RUN_DIR [T_FROM [T_TO]]
        models/gantry/peaks.py --static SCENE RUN_DIR
 
-Prints, for each column below that the run has, the largest value, the
-smallest and the largest magnitude from T_FROM (default 10 s: after the deck
-motion has faded in) to the end, each with its time, one line per column:
+Prints, for each column of the run, the largest value, the
+smallest and the largest magnitude from T_FROM (default 0) to T_TO (default
+the end), each with its time, one line per column:
   COLUMN  max V at T  min V at T  |max| V at T
 Forces in kN, angles in mrad, displacements in mm; the static equilibrium
 (the run's first row) is printed too. scripts/doc-numbers.tsv reads these
@@ -74,7 +74,8 @@ def main():
     if sys.argv[1] == "--static":
         return static_check(sys.argv[2], sys.argv[3])
     run = sys.argv[1]
-    t_from = float(sys.argv[2]) if len(sys.argv) > 2 else 10.0
+    t_from = float(sys.argv[2]) if len(sys.argv) > 2 else 0.0
+    t_to = float(sys.argv[3]) if len(sys.argv) > 3 else math.inf
     with open(run + "/timeseries.csv") as f:
         rows = list(csv.reader(f))
     head, data = rows[0], [[float(x) for x in r] for r in rows[1:]]
@@ -83,7 +84,7 @@ def main():
         quantity = name.split(".")[1] if name.count(".") >= 2 else name.split(".")[-1]
         scale, unit = SCALE.get(quantity, (1.0, ""))
         col = [r[j] * scale for r in data]
-        sel = [(t, v) for t, v in zip(time, col) if t >= t_from - 1e-9]
+        sel = [(t, v) for t, v in zip(time, col) if t_from - 1e-9 <= t <= t_to + 1e-9]
         if not sel:
             continue
         hi = max(sel, key=lambda p: p[1])
