@@ -444,7 +444,9 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
   if (out.has("range_times")) model->range_times = out.numbers("range_times");
   layout(*model, diag);
   if (out.has("sums"))
-    add_sum_channels(*model, out.raw("sums"), out.ptr("sums"), diag, [&b](const std::string& n) { return b.failed(n); });
+    for (const auto& bad : add_sum_channels(*model, out.raw("sums"), out.ptr("sums"), diag,
+                                            [&b](const std::string& n) { return b.failed(n); }))
+      b.mark_failed(bad);
   if (out.has("channels") && out.raw("channels").is_array()) {
     std::vector<std::string> known;
     for (const auto& c : model->channels)

@@ -53,7 +53,9 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
 // The scene's `output.sums` (at `ptr`) as channels of kind Sum, appended to
 // m.channels after the element channels are laid out; `failed` says whether
 // an item's entry had errors (a term naming it is then not reported again).
-void add_sum_channels(Model& m, const json& sums, const std::string& ptr, Diagnostics& diag,
+// Returns the names of the sums that had errors (so that output.channels
+// naming them are not reported again).
+std::vector<std::string> add_sum_channels(Model& m, const json& sums, const std::string& ptr, Diagnostics& diag,
                       const std::function<bool(const std::string&)>& failed);
 
 // JSON Schema of the whole scene format, from the registry.

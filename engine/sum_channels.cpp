@@ -19,9 +19,10 @@ bool glob_match(const char* p, const char* s) {
 
 }  // namespace
 
-void add_sum_channels(Model& m, const json& sums, const std::string& ptr, Diagnostics& diag,
-                      const std::function<bool(const std::string&)>& failed) {
-  if (!sums.is_object()) return;  // a wrong kind is reported by the reader
+std::vector<std::string> add_sum_channels(Model& m, const json& sums, const std::string& ptr, Diagnostics& diag,
+                                          const std::function<bool(const std::string&)>& failed) {
+  std::vector<std::string> not_built;
+  if (!sums.is_object()) return not_built;  // a wrong kind is reported by the reader
   std::vector<std::string> element_names;
   for (const auto& c : m.channels)
     if (c.source == Channel::Source::Element) element_names.push_back(c.name);
@@ -30,6 +31,7 @@ void add_sum_channels(Model& m, const json& sums, const std::string& ptr, Diagno
     const auto dot = name.rfind('.');
     if (dot == std::string::npos || dot == 0 || dot + 1 == name.size()) {
       diag.error(p, "a sum is named OBJECT.QUANTITY", "\"" + name + "\"", "a name such as \"leg1.force\"");
+      not_built.push_back(name);
       continue;
     }
     if (m.find_channel(name)) {
@@ -40,6 +42,7 @@ void add_sum_channels(Model& m, const json& sums, const std::string& ptr, Diagno
     if (!terms.is_array() || terms.empty()) {
       diag.error(p, "a sum lists the channels it adds", short_dump(terms),
                  "a non-empty array of channel names, e.g. [\"a.force\", \"b.force\"] ('*' matches any characters)");
+      not_built.push_back(name);
       continue;
     }
     Channel sum;
@@ -94,13 +97,17 @@ void add_sum_channels(Model& m, const json& sums, const std::string& ptr, Diagno
                  "\"" + pat + "\"", g.empty() ? "a channel listed by offdyn validate --channels" : "did you mean '" + g + "'?");
       ok = false;
     }
-    if (!ok) continue;
+    if (!ok) {
+      not_built.push_back(name);
+      continue;
+    }
     sum.doc = "sum of " + std::to_string(added.size()) + " channel" + (added.size() == 1 ? "" : "s") + ": ";
     for (std::size_t i = 0; i < added.size(); ++i) sum.doc += (i ? " + " : "") + added[i];
     sum.index = int(m.sum_terms.size());
     m.sum_terms.push_back(std::move(offsets));
     m.channels.push_back(std::move(sum));
   }
+  return not_built;
 }
 
 }  // namespace offdyn

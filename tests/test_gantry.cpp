@@ -547,12 +547,12 @@ TEST(GantrySupports, ALegLiftsOffBeyondTheTippingMomentAndLandsAgain) {
 // ---- output.sums -------------------------------------------------------------
 
 namespace {
-std::string two_springs(const std::string& sums) {
+std::string two_springs(const std::string& sums, const std::string& channels = "") {
   return R"({ "gravity": [0, 0, 0],
     "bodies": [ { "name": "m", "type": "point_mass", "mass": 1, "position": [0.1, 0.2, 0.3] } ],
     "forces": [ { "name": "s1", "type": "spring_damper", "from": [1, 0, 0], "to": "m", "stiffness": 10, "free_length": 0.5 },
                 { "name": "s2", "type": "spring_damper", "from": [0, 2, 0], "to": "m", "stiffness": 30, "free_length": 1 } ],
-    "output": { "sums": )" + sums + " } }";
+    "output": { )" + (channels.empty() ? "" : "\"channels\": " + channels + ", ") + "\"sums\": " + sums + " } }";
 }
 }  // namespace
 
@@ -581,7 +581,7 @@ TEST(SumChannels, BadSumsAreReportedWithTheirPointers) {
       "s1.force": ["s2.force"],
       "nodot": ["s1.force"],
       "d.force": [],
-      "e.force": ["s*.force", "s1.force"] })"));
+      "e.force": ["s*.force", "s1.force"] })", R"(["a.force", "a.force.x", "s1.force", "nodot"])"));
   EXPECT_NE(e.find("/output/sums/a.force/1: no element channel matches 's3.force'"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 's1.force'"), std::string::npos) << e;
   EXPECT_NE(e.find("/output/sums/b.force/1: channel 's2.tension' does not add to 's1.force'"), std::string::npos) << e;
@@ -590,6 +590,8 @@ TEST(SumChannels, BadSumsAreReportedWithTheirPointers) {
   EXPECT_NE(e.find("/output/sums/nodot: a sum is named OBJECT.QUANTITY"), std::string::npos) << e;
   EXPECT_NE(e.find("/output/sums/d.force: a sum lists the channels it adds"), std::string::npos) << e;
   EXPECT_NE(e.find("/output/sums/e.force/1: channel 's1.force' is in the sum twice"), std::string::npos) << e;
+  // One error per cause: output.channels naming a sum that had errors are not reported again.
+  EXPECT_EQ(e.find("/output/channels/"), std::string::npos) << e;
 }
 
 TEST(SumChannels, TheGantrysLegForceIsItsSupportsSum) {
@@ -602,4 +604,20 @@ TEST(SumChannels, TheGantrysLegForceIsItsSupportsSum) {
     parts += Vec3(p.ch(std::string(e) + ".force").data());
   for (int j = 0; j < 3; ++j) EXPECT_EQ(leg[j], parts[j]);
   EXPECT_GT(leg[2], 1e6);  // the frame starts pressed into its supports by its share of the weight
+}
+
+TEST(GantryScene, EveryCaseOfTheContractCompilesWithItsChannels) {
+  // The case and channel names are a contract (issue 15): other tools use
+  // them as written.
+  for (const char* c : {"Z1-M0-C0", "Z2-M0-C0", "Z3-M0-C0", "Z1-M0-C1", "Z2-M0-C1", "Z3-M0-C1", "Z3-M1K-C0",
+                        "Z3-M1F-C0", "Z3-M1K-C1", "Z3-M1F-C1", "Z3-M1F-C2"}) {
+    auto m = test::compile_ok(gantry(c).dump());
+    ASSERT_TRUE(m) << c;
+    for (const char* ch : {"leg1.force", "leg2.force", "leg3.force", "leg4.force", "drive1.force", "drive4.force",
+                           "rope1.tension", "rope2.tension", "load.euler_zyx", "guides.force", "guide_A1_x.force"})
+      EXPECT_NE(m->find_channel(ch), nullptr) << c << ": " << ch;
+    // M1F drives are joints (prescribed_point), the others clearances with the travel motion
+    const bool force_input = std::string(c).find("M1F") != std::string::npos;
+    EXPECT_EQ(m->find_constraint("drive1") != nullptr, force_input) << c;
+  }
 }
