@@ -63,7 +63,9 @@ const std::vector<ParamSpec>& top_level_specs() {
                      param("sea_x", PType::Numbers, "[min, max] of the sea grid; default around the model at the start")
                          .u("m").len({2}),
                      param("sea_y", PType::Numbers, "[min, max] of the sea grid along y").u("m").len({2}),
-                     param("sea_points", PType::Numbers, "grid points [along x, along y]").len({2}).def({41, 41})})}),
+                     param("sea_points", PType::Numbers, "grid points [along x, along y]").len({2}).def({41, 41})}),
+          param("sums", PType::Object, "channel name -> the element channels it adds up, component by component "
+                "('*' matches any characters): {\"leg1.force\": [\"leg1_support.force\", \"leg1_lift.force\"]}")}),
       param("cases", PType::Object, "case name -> JSON merge patch (RFC 7386) of this scene"),
       param("constraints", PType::Object, "how the explicit solvers keep joints closed").with({
           param("baumgarte_alpha", PType::Number, "Baumgarte velocity term").u("1/s").ge(0).def(0.0),
@@ -479,6 +481,10 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
     }
   }
   layout(*model, diag);
+  if (out.has("sums"))
+    for (const auto& bad : add_sum_channels(*model, out.raw("sums"), out.ptr("sums"), diag,
+                                            [&b](const std::string& n) { return b.failed(n); }))
+      b.mark_failed(bad);
   if (out.has("channels") && out.raw("channels").is_array()) {
     std::vector<std::string> known;
     for (const auto& c : model->channels)
