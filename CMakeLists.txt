@@ -13,6 +13,8 @@ option(OFFDYN_BUILD_BENCH "Build the benchmarks" ON)
 # AddressSanitizer + UndefinedBehaviorSanitizer over everything (engine,
 # elements, plugins, the CLI and the tests); scripts/sanitize.sh runs it.
 option(OFFDYN_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# The Python package (python/, docs/python.md), built when pybind11 is found.
+option(OFFDYN_BUILD_PYTHON "Build the Python module offdyn if pybind11 is found" ON)
 
 # Every dependency is a Debian package (scripts/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -36,6 +38,9 @@ add_subdirectory(solvers)
 add_subdirectory(post)
 add_subdirectory(cli)
 add_subdirectory(examples/plugin)
+if(OFFDYN_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(OFFDYN_BUILD_TESTS)
   enable_testing()

@@ -91,6 +91,15 @@ bool apply_case(const json& scene, const std::string& name, json& out, Diagnosti
       return false;
     }
   }
+  return apply_patch(scene, patch, case_ptr, out, diag);
+}
+
+bool apply_patch(const json& scene, const json& patch, const std::string& case_ptr, json& out, Diagnostics& diag) {
+  out = scene;
+  if (!patch.is_object()) {
+    diag.error_as_written(case_ptr, "a patch must be a merge-patch object", short_dump(patch), "{ ... }");
+    return false;
+  }
   // 1. The plain merge patch (RFC 7386), all but the patches by name.
   std::map<std::string, json> by_name;
   for (const auto& [key, value] : patch.items()) {

@@ -81,11 +81,12 @@ Diagnostics::Line Diagnostics::line(const Diagnostic& d, const std::string& file
   if (o && !o->name.empty() && !o->template_name.empty())
     for (std::size_t p = 0; (p = text.find("'" + o->name + "'", p)) != std::string::npos; p += o->template_name.size() + 2)
       text.replace(p, o->name.size() + 2, "'" + o->template_name + "'");
-  return {where.str(), note, text};
+  return {where.str(), note, text, shown, pos, d.case_name};
 }
 
-std::vector<std::string> Diagnostics::merged_lines(const std::string& file, const SourceMap& map,
-                                                   bool with_case) const {
+std::vector<std::pair<Diagnostics::Line, std::string>> Diagnostics::merged(const std::string& file,
+                                                                          const SourceMap& map,
+                                                                          bool with_case) const {
   // The same problem at the same written place in several pattern instances is one line naming them.
   std::vector<std::pair<Line, std::vector<std::string>>> merged;
   for (const auto& d : items_) {
@@ -95,7 +96,7 @@ std::vector<std::string> Diagnostics::merged_lines(const std::string& file, cons
     if (it == merged.end()) merged.push_back({l, {l.note}});
     else it->second.push_back(l.note);
   }
-  std::vector<std::string> out;
+  std::vector<std::pair<Line, std::string>> out;
   const std::string instance = "pattern instance ";
   for (const auto& [l, notes] : merged) {
     std::string note = notes.front();
@@ -107,8 +108,24 @@ std::vector<std::string> Diagnostics::merged_lines(const std::string& file, cons
         note += (i ? "; " : "") + (instances ? notes[i].substr(instance.size()) : notes[i]);
       if (notes.size() > 4) note += "; ... (" + std::to_string(notes.size()) + " instances)";
     }
-    out.push_back(l.where + (note.empty() ? "" : "(" + note + ") ") + l.what);
+    out.push_back({l, note});
   }
+  return out;
+}
+
+std::vector<std::string> Diagnostics::merged_lines(const std::string& file, const SourceMap& map,
+                                                   bool with_case) const {
+  std::vector<std::string> out;
+  for (const auto& [l, note] : merged(file, map, with_case))
+    out.push_back(l.where + (note.empty() ? "" : "(" + note + ") ") + l.what);
+  return out;
+}
+
+std::vector<Diagnostics::Reported> Diagnostics::reported(const std::string& file, const SourceMap& map) const {
+  std::vector<Reported> out;
+  for (const auto& [l, note] : merged(file, map, true))
+    out.push_back({l.case_name, l.shown, l.pos, l.what, note,
+                   l.where + (note.empty() ? "" : "(" + note + ") ") + l.what});
   return out;
 }
 

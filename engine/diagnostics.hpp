@@ -84,11 +84,27 @@ class Diagnostics {
   // One line per diagnostic, as format() writes it but without the "[case X] "
   // tag (grouping by case is the caller's: format_by_case).
   std::vector<std::string> lines(const std::string& file, const SourceMap& map) const;
+  // The lines of format(), in parts (the Python module's exception carries them).
+  struct Reported {
+    std::string case_name;  // "" for the base scene
+    std::string pointer;    // as printed (where it was written, for a case's patch or a pattern)
+    SourcePos pos;          // as printed; line 0 where unknown
+    std::string message;    // as printed after the pointer: "... (found X; expected Y)"
+    std::string note;       // "pattern instance i=3", as printed in parentheses
+    std::string text;       // the whole line of format()
+  };
+  std::vector<Reported> reported(const std::string& file, const SourceMap& map) const;
 
  private:
   struct Line {
     std::string where, note, what;  // "file:l:c: error: [case] /pointer: ", which instance, the problem
+    std::string shown;              // the pointer printed
+    SourcePos pos;                  // the position printed
+    std::string case_name;
   };
+  // The lines, one problem at one written place once, with the notes of its instances merged.
+  std::vector<std::pair<Line, std::string>> merged(const std::string& file, const SourceMap& map,
+                                                   bool with_case) const;
   Line line(const Diagnostic& d, const std::string& file, const SourceMap& map, bool with_case) const;
   std::vector<std::string> merged_lines(const std::string& file, const SourceMap& map, bool with_case) const;
   std::vector<Diagnostic> items_;

@@ -70,8 +70,9 @@ class Progress {
 
 class ResultWriter : public OutputSink {
  public:
-  ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress, RangeRecorder& ranges)
-      : sys_(sys), progress_(progress), ranges_(ranges) {
+  ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress, RangeRecorder& ranges,
+               RowObserver* observer)
+      : sys_(sys), progress_(progress), ranges_(ranges), observer_(observer) {
     const Model& m = sys.model();
     // Columns in the order the user listed them (a channel or one column of it).
     std::vector<std::pair<const Channel*, int>> picks;  // column -1: all of them
@@ -93,6 +94,8 @@ class ResultWriter : public OutputSink {
         if (col < 0 || col == j) keep_.push_back(offset[c] + j), names_.push_back(cols[j]);
     }
     row_.assign(all_columns_, 0.0);
+    kept_.assign(keep_.size(), 0.0);
+    if (observer_) observer_->columns(names_);
     stats_.resize(names_.size());
     csv_.open(dir / "timeseries.csv");
     csv_ << "time";
@@ -110,8 +113,10 @@ class ResultWriter : public OutputSink {
       const double v = row_[keep_[j]];
       csv_ << ',' << v;
       stats_[j].add(v);
+      kept_[j] = v;
     }
     csv_ << '\n';
+    if (observer_) observer_->row(t, kept_.data());
     ++rows_;
     // Streamed: a crash or a killed run still leaves what was computed.
     if (seconds_since(last_flush_) > 0.5) csv_.flush(), last_flush_ = Clock::now();
@@ -142,6 +147,8 @@ class ResultWriter : public OutputSink {
   System& sys_;
   Progress& progress_;
   RangeRecorder& ranges_;
+  RowObserver* observer_;
+  std::vector<double> kept_;  // the row as written, for the observer
   std::vector<const Channel*> channels_;
   std::vector<int> keep_;
   std::vector<std::string> names_;
@@ -169,7 +176,7 @@ void write_static(System& sys, double t, const std::vector<double>& y, const std
 }
 
 // Refuses a fixed step above the stability limit of the stiffest element.
-bool step_is_stable(const Model& model, bool force) {
+bool step_is_stable(const Model& model, bool force, std::ostream& log) {
   const auto limits = stability_limits(model);
   if (limits.empty()) return true;
   const StabilityLimit& worst = limits.front();
@@ -179,12 +186,14 @@ bool step_is_stable(const Model& model, bool force) {
     const double dt = st.solver->fixed_step(), bound = st.solver->stability_bound();
     if (!(dt > 0 && bound > 0) || worst.lambda * dt <= bound) continue;
     const double limit = bound / worst.lambda;
-    std::fprintf(stderr,
+    char msg[1024];
+    std::snprintf(msg, sizeof msg,
                  "offdyn: %s: %s: dt = %g s is above the stability limit %.3g s set by element '%s' "
                  "(k = %.3g, mass or inertia %.3g, |lambda| = %.3g 1/s). Use dt <= %.2g s, an adaptive solver "
                  "(dopri5), or --force to run anyway.\n",
                  force ? "warning" : "error", st.pointer.c_str(), dt, limit, worst.element.c_str(), worst.k,
                  worst.mass, worst.lambda, 0.5 * limit);
+    log << msg;
     ok = false;
   }
   return ok || force;
@@ -202,11 +211,12 @@ std::string signal_name(int sig) {
 }  // namespace
 
 int run_model(const Model& model, const RunOptions& opt) {
-  if (!step_is_stable(model, opt.force)) return 2;
+  std::ostream& log = opt.log ? *opt.log : std::cerr;
+  if (!step_is_stable(model, opt.force, log)) return 2;
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
   if (ec) {
-    std::cerr << "offdyn: cannot create output folder '" << opt.out_dir.string()
+    log << "offdyn: cannot create output folder '" << opt.out_dir.string()
               << "': " << ec.message() << '\n';
     return 2;
   }
@@ -220,13 +230,13 @@ int run_model(const Model& model, const RunOptions& opt) {
   }();
   Progress progress(opt.quiet, 0, t_last);
   RangeRecorder ranges(model);
-  ResultWriter writer(sys, opt.out_dir, progress, ranges);
+  ResultWriter writer(sys, opt.out_dir, progress, ranges, opt.observer);
   if (!writer.good()) {
-    std::cerr << "offdyn: cannot write to '" << opt.out_dir.string() << "'\n";
+    log << "offdyn: cannot write to '" << opt.out_dir.string() << "'\n";
     return 2;
   }
   nlohmann::json stages = nlohmann::json::array();
-  for (const auto& n : model.notes) std::fprintf(stderr, "offdyn: %s\n", n.c_str());
+  for (const auto& n : model.notes) log << "offdyn: " << n << '\n';
   int code = 0;
   std::string failure;
   double interrupted_at = 0;
@@ -239,10 +249,10 @@ int run_model(const Model& model, const RunOptions& opt) {
       code = 3;
     }
     if (!o.ran) return;
-    for (const auto& w : o.warnings) std::fprintf(stderr, "offdyn: warning: %s: %s\n", st.pointer.c_str(), w.c_str());
+    for (const auto& w : o.warnings) log << "offdyn: warning: " << st.pointer << ": " << w << '\n';
     if (st.kind == Stage::Kind::Static) {
       const StaticResult& r = o.statics;
-      for (const auto& n : r.notes) std::fprintf(stderr, "offdyn: %s: %s\n", st.pointer.c_str(), n.c_str());
+      for (const auto& n : r.notes) log << "offdyn: " << st.pointer << ": " << n << '\n';
       stages.push_back({{"type", "static"},
                         {"solver", st.static_solver->describe()},
                         {"t", o.t_end},
@@ -324,18 +334,18 @@ int run_model(const Model& model, const RunOptions& opt) {
     summary["error"] = failure;
   }
   if (const auto bad = writer.non_finite_columns(); !bad.empty()) {
-    std::cerr << "offdyn: warning: " << bad.size() << " column(s) hold non-finite samples (their min, max and mean "
+    log << "offdyn: warning: " << bad.size() << " column(s) hold non-finite samples (their min, max and mean "
               << "in summary.json are null), first '" << bad.front() << "'\n";
   }
   std::ofstream(opt.out_dir / "summary.json") << summary.dump(2) << '\n';
   if (interrupted) {
-    std::cerr << "offdyn: " << failure << " (" << signal_name(stop_signal()) << "); results up to then are in "
+    log << "offdyn: " << failure << " (" << signal_name(stop_signal()) << "); results up to then are in "
               << opt.out_dir.string() << "/\n";
   } else if (code != 0) {
-    std::cerr << "offdyn: analysis failed: " << failure << "\n"
+    log << "offdyn: analysis failed: " << failure << "\n"
               << "offdyn: results up to the failure are in " << opt.out_dir.string() << "/\n";
   } else if (!opt.quiet) {
-    std::cerr << "offdyn: wrote " << writer.rows() << " rows to "
+    log << "offdyn: wrote " << writer.rows() << " rows to "
               << (opt.out_dir / "timeseries.csv").string() << " and summary.json\n";
   }
   return code;

@@ -2,11 +2,22 @@
 // timeseries.csv (streamed), summary.json, with a progress report on stderr.
 #pragma once
 #include <filesystem>
+#include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "engine/model.hpp"
 
 namespace offdyn {
+
+// Sees every row run_model writes to timeseries.csv, on the running thread
+// (the Python module keeps them in memory and checks for Ctrl-C there).
+class RowObserver {
+ public:
+  virtual ~RowObserver() = default;
+  virtual void columns(const std::vector<std::string>& names) = 0;  // once, before the first row
+  virtual void row(double t, const double* values) = 0;              // one value per column
+};
 
 struct RunOptions {
   std::filesystem::path out_dir;
@@ -15,6 +26,8 @@ struct RunOptions {
   bool strict = false; // a stage that ends with a warning fails the run (exit 3)
   std::string scene_file;
   std::string case_name;
+  RowObserver* observer = nullptr;  // also sees the rows (not owned)
+  std::ostream* log = nullptr;      // messages (notes, warnings, errors); null: stderr
 };
 
 // Exit code of a run stopped by request_stop (engine/stages.hpp): 128 + SIGINT,

@@ -205,7 +205,12 @@ bool load_scene_file(const std::filesystem::path& path, SceneFile& scene, Diagno
   }
   std::stringstream ss;
   ss << in.rdbuf();
-  scene.text = ss.str();
+  return load_scene_text(ss.str(), path, scene, diag);
+}
+
+bool load_scene_text(std::string text, const std::filesystem::path& path, SceneFile& scene, Diagnostics& diag) {
+  scene.path = path;
+  scene.text = std::move(text);
   try {
     scene.doc = json::parse(scene.text, nullptr, true, /*ignore_comments=*/true);
   } catch (const json::parse_error& e) {

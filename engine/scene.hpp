@@ -20,12 +20,18 @@ struct SceneFile {
 
 // Reads and parses (comments allowed). Problems go to `diag`; never throws.
 bool load_scene_file(const std::filesystem::path& path, SceneFile& scene, Diagnostics& diag);
+// The same from text already read (the Python module's scenes from a dict);
+// `path` names it in messages and its folder resolves relative paths.
+bool load_scene_text(std::string text, const std::filesystem::path& path, SceneFile& scene, Diagnostics& diag);
 
 // The scene a case resolves to ("" means the base scene): the case's merge
 // patch (RFC 7386, with arrays of named objects patchable by name) applied and
 // the patterns expanded (engine/pattern.hpp). Sets diag's origins, so errors
 // in the resolved scene point at the text as written. False on a problem.
 bool apply_case(const json& scene, const std::string& name, json& out, Diagnostics& diag);
+// apply_case with the patch given (the Python module's scene.patch): `patch_ptr`
+// is where the patch is written ("/cases/NAME" for a case, "" for a patch of its own).
+bool apply_patch(const json& scene, const json& patch, const std::string& patch_ptr, json& out, Diagnostics& diag);
 
 // True where an array of named objects holds a pattern entry.
 bool has_patterns(const json& scene);

@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages offdyn builds with (run as root).
 # python3-matplotlib: `offdyn plot`, `offdyn report` and the plot of `offdyn rao` (docs/results.md).
+# pybind11-dev, python3-dev: the Python module (python/, docs/python.md); python3-pandas, python3-pytest: its
+# DataFrames and its tests (ctest's python.pytest).
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends \
   cmake make g++ libeigen3-dev libsuitesparse-dev libsundials-dev \
   nlohmann-json3-dev libmuparser-dev libcli11-dev libgtest-dev libgmock-dev \
-  libbenchmark-dev python3 python3-matplotlib python3-numpy >/dev/null
+  libbenchmark-dev python3 python3-matplotlib python3-numpy \
+  pybind11-dev python3-dev python3-pandas python3-pytest >/dev/null
