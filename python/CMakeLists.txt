@@ -9,6 +9,13 @@
 # sweeps, into OFFDYN_PYTHON_INSTALL_DIR (Debian's dist-packages under the
 # install prefix, on sys.path for the prefix /usr/local).
 
+# An ASan-built extension cannot be loaded by an interpreter without ASan
+# (scripts/sanitize.sh): the sanitized build leaves the package out.
+if(OFFDYN_SANITIZE)
+  message(STATUS "offdyn: OFFDYN_SANITIZE: the Python module is not built")
+  return()
+endif()
+
 # The interpreter of post/ (/usr/bin/python3 first: Debian's, with numpy).
 if(OFFDYN_PYTHON AND NOT Python_EXECUTABLE)
   set(Python_EXECUTABLE ${OFFDYN_PYTHON})
@@ -48,11 +55,16 @@ file(GENERATE OUTPUT ${pkg_dir}/_build_info.py CONTENT "OFFDYN_EXE = \"$<TARGET_
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/install/_build_info.py CONTENT "OFFDYN_EXE = None\n")
 
 # Install into site-packages (Debian 12 has no scikit-build-core, so no pip build).
+# Debian: /usr/local/lib/python3.11/dist-packages, on sys.path; as a path under the prefix.
 if(NOT OFFDYN_PYTHON_INSTALL_DIR)
-  execute_process(COMMAND ${Python_EXECUTABLE} -c
-    "import sysconfig; print(sysconfig.get_path('platlib', vars={'platbase': '.', 'base': '.'}))"
-    OUTPUT_VARIABLE site_rel OUTPUT_STRIP_TRAILING_WHITESPACE)
-  string(REGEX REPLACE "^\\./" "" site_rel "${site_rel}")
+  execute_process(COMMAND ${Python_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib'))"
+    OUTPUT_VARIABLE site_abs OUTPUT_STRIP_TRAILING_WHITESPACE)
+  string(FIND "${site_abs}" "${CMAKE_INSTALL_PREFIX}/" at)
+  if(at EQUAL 0)
+    file(RELATIVE_PATH site_rel "${CMAKE_INSTALL_PREFIX}" "${site_abs}")
+  else()  # an interpreter of another prefix: the plain layout (then on PYTHONPATH)
+    set(site_rel "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages")
+  endif()
   set(OFFDYN_PYTHON_INSTALL_DIR "${site_rel}" CACHE STRING "site-packages folder of the Python package (relative: under the prefix)")
 endif()
 set(dest ${OFFDYN_PYTHON_INSTALL_DIR}/offdyn)
