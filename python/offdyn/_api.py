@@ -204,7 +204,8 @@ class Scene:
         `solver` as `offdyn run --solver` ("rk4:dt=1e-3"), `t_end` and `dt` as
         --t-end and --dt, `force` and `strict` as --force and --strict. `out`:
         a folder for the usual files (timeseries.csv, summary.json, static.json,
-        ranges.csv); None keeps them only in the result. The GIL is released
+        ranges.csv; those of an earlier run there are removed first); None keeps
+        them only in the result. The GIL is released
         while the engine runs; Ctrl-C stops it at the next output sample and
         raises KeyboardInterrupt with the partial result as its `.result`.
         Engine warnings become OffdynWarning; `verbose` prints every message.
@@ -223,6 +224,10 @@ class Scene:
         if dt is not None and not (float(dt) > 0 and math.isfinite(float(dt))):
             raise ValueError(f"dt must be a finite number > 0, not {dt!r}")
         folder = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="offdyn-run-"))
+        if out is not None and folder.is_dir():  # a previous run's files must not pass for this one's
+            for stale in ("timeseries.csv", "summary.json", "static.json", "ranges.csv", "ranges_*.csv"):
+                for f in folder.glob(stale):
+                    f.unlink()
         try:
             raw = self._core.run(case_name, solver, None if dt is None else float(dt),
                                  None if t_end is None else float(t_end), str(folder), force, strict, progress)

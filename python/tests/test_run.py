@@ -86,7 +86,10 @@ def test_ranges_and_static_of_a_line():
 
 
 def test_out_folder_has_the_cli_files(tmp_path, hook_dict):
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "ranges.csv").write_text("line,kind,time,arc_length\nold,static,0,1\n")
     r = offdyn.load(hook_dict).run(out=tmp_path / "run", t_end=1)
+    assert r.ranges.empty and not (tmp_path / "run" / "ranges.csv").exists()  # not an earlier run's
     assert r.out == tmp_path / "run"
     for f in ("timeseries.csv", "summary.json", "static.json"):
         assert (tmp_path / "run" / f).is_file()
