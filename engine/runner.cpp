@@ -74,8 +74,8 @@ class Progress {
 class ResultWriter : public OutputSink {
  public:
   ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress, RangeRecorder& ranges,
-               bool csv = true)
-      : sys_(sys), progress_(progress), ranges_(ranges), csv_on_(csv) {
+               bool csv = true, RowObserver* observer = nullptr)
+      : sys_(sys), progress_(progress), ranges_(ranges), csv_on_(csv), observer_(observer) {
     const Model& m = sys.model();
     // Columns in the order the user listed them (a channel or one column of it).
     std::vector<std::pair<const Channel*, int>> picks;  // column -1: all of them
@@ -98,6 +98,7 @@ class ResultWriter : public OutputSink {
     }
     row_.assign(all_columns_, 0.0);
     kept_.assign(keep_.size(), 0.0);
+    if (observer_) observer_->columns(names_);
     stats_.resize(names_.size());
     static_.assign(names_.size(), std::numeric_limits<double>::quiet_NaN());
     irregular_ = m.environment->wave_components().size() > 1;
@@ -126,6 +127,7 @@ class ResultWriter : public OutputSink {
       // Streamed: a crash or a killed run still leaves what was computed.
       if (seconds_since(last_flush_) > 0.5) csv_.flush(), last_flush_ = Clock::now();
     }
+    if (observer_) observer_->row(t, kept_.data());
     ++rows_;
     progress_.update(t);
   }
@@ -170,6 +172,8 @@ class ResultWriter : public OutputSink {
   System& sys_;
   Progress& progress_;
   RangeRecorder& ranges_;
+  RowObserver* observer_;
+  std::vector<double> kept_;  // the row as written, for the observer
   std::vector<const Channel*> channels_;
   std::vector<int> keep_;
   std::vector<std::string> names_;
@@ -206,7 +210,7 @@ void write_static(System& sys, double t, const std::vector<double>& y, const std
 }
 
 // Refuses a fixed step above the stability limit of the stiffest element.
-bool step_is_stable(const Model& model, bool force) {
+bool step_is_stable(const Model& model, bool force, std::ostream& log) {
   const auto limits = stability_limits(model);
   if (limits.empty()) return true;
   const StabilityLimit& worst = limits.front();
@@ -216,12 +220,14 @@ bool step_is_stable(const Model& model, bool force) {
     const double dt = st.solver->fixed_step(), bound = st.solver->stability_bound();
     if (!(dt > 0 && bound > 0) || worst.lambda * dt <= bound) continue;
     const double limit = bound / worst.lambda;
-    std::fprintf(stderr,
+    char msg[1024];
+    std::snprintf(msg, sizeof msg,
                  "offdyn: %s: %s: dt = %g s is above the stability limit %.3g s set by element '%s' "
                  "(k = %.3g, mass or inertia %.3g, |lambda| = %.3g 1/s). Use dt <= %.2g s, an adaptive solver "
                  "(dopri5), or --force to run anyway.\n",
                  force ? "warning" : "error", st.pointer.c_str(), dt, limit, worst.element.c_str(), worst.k,
                  worst.mass, worst.lambda, 0.5 * limit);
+    log << msg;
     ok = false;
   }
   return ok || force;
@@ -274,32 +280,35 @@ double peak_memory_mb() {
 }  // namespace
 
 int run_model(const Model& model, const RunOptions& opt) {
-  if (!step_is_stable(model, opt.force)) return 2;
+  std::ostream& log = opt.log ? *opt.log : std::cerr;
+  if (!step_is_stable(model, opt.force, log)) return 2;
   if (const double bytes = estimated_output_bytes(model); bytes > kMaxOutputBytes) {
-    std::fprintf(stderr,
+    char msg[512];
+    std::snprintf(msg, sizeof msg,
                  "offdyn: %s: the run would write about %.3g GB to timeseries.csv (%.3g rows at output.dt = %g s, "
                  "%ld columns); the limit is %.3g GB. Raise output.dt, list output.channels, shorten t_end, or "
                  "--force to write it anyway.\n",
                  opt.force ? "warning" : "error", bytes / 1e9, output_rows(model), model.output_dt,
                  output_columns(model), kMaxOutputBytes / 1e9);
+    log << msg;
     if (!opt.force) return 2;
   }
   {  // a format this build lacks: said before anything is written
     std::string err;
     if (opt.hdf5 && !Hdf5Results::available()) Hdf5Results::open({}, {}, {}, err);
-    if (!err.empty()) std::cerr << "offdyn: error: --format hdf5: " << err << '\n';
+    if (!err.empty()) log << "offdyn: error: --format hdf5: " << err << '\n';
     const bool vtk = (opt.vtk || model.vtk.enabled) && !VtkSeries::available();
     if (vtk) {
       std::string verr;
       VtkSeries::open(model, {}, verr);
-      std::cerr << "offdyn: error: " << (opt.vtk ? "--vtk" : "/output/vtk") << ": " << verr << '\n';
+      log << "offdyn: error: " << (opt.vtk ? "--vtk" : "/output/vtk") << ": " << verr << '\n';
     }
     if (!err.empty() || vtk) return 2;
   }
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
   if (ec) {
-    std::cerr << "offdyn: cannot create output folder '" << opt.out_dir.string()
+    log << "offdyn: cannot create output folder '" << opt.out_dir.string()
               << "': " << ec.message() << '\n';
     return 2;
   }
@@ -313,9 +322,9 @@ int run_model(const Model& model, const RunOptions& opt) {
   }();
   Progress progress(opt.quiet, 0, t_last);
   RangeRecorder ranges(model);
-  ResultWriter writer(sys, opt.out_dir, progress, ranges, opt.csv);
+  ResultWriter writer(sys, opt.out_dir, progress, ranges, opt.csv, opt.observer);
   if (!writer.good()) {
-    std::cerr << "offdyn: cannot write to '" << opt.out_dir.string() << "'\n";
+    log << "offdyn: cannot write to '" << opt.out_dir.string() << "'\n";
     return 2;
   }
   {  // the other formats: a build without their library says so (exit 2)
@@ -325,17 +334,17 @@ int run_model(const Model& model, const RunOptions& opt) {
     long rows = 1;  // expected: every output interval of the dynamic stages, and each stage's end
     for (const auto& st : model.stages) rows += 1 + (st.kind == Stage::Kind::Dynamic ? long(st.t_end / model.output_dt) : 0);
     if (opt.hdf5 && !(h5 = Hdf5Results::open(opt.out_dir / "results.h5", writer.names(), writer.units(), err, rows))) {
-      std::cerr << "offdyn: error: --format hdf5: " << err << '\n';
+      log << "offdyn: error: --format hdf5: " << err << '\n';
       return 2;
     }
     if ((opt.vtk || model.vtk.enabled) && !(vtk = VtkSeries::open(model, opt.out_dir, err))) {
-      std::cerr << "offdyn: error: " << (opt.vtk ? "--vtk" : "/output/vtk") << ": " << err << '\n';
+      log << "offdyn: error: " << (opt.vtk ? "--vtk" : "/output/vtk") << ": " << err << '\n';
       return 2;
     }
     writer.attach(std::move(h5), std::move(vtk));
   }
   nlohmann::json stages = nlohmann::json::array();
-  for (const auto& n : model.notes) std::fprintf(stderr, "offdyn: %s\n", n.c_str());
+  for (const auto& n : model.notes) log << "offdyn: " << n << '\n';
   int code = 0;
   std::string failure;
   double interrupted_at = 0;
@@ -350,10 +359,10 @@ int run_model(const Model& model, const RunOptions& opt) {
       code = 3;
     }
     if (!o.ran) return;
-    for (const auto& w : o.warnings) std::fprintf(stderr, "offdyn: warning: %s: %s\n", st.pointer.c_str(), w.c_str());
+    for (const auto& w : o.warnings) log << "offdyn: warning: " << st.pointer << ": " << w << '\n';
     if (st.kind == Stage::Kind::Static) {
       const StaticResult& r = o.statics;
-      for (const auto& n : r.notes) std::fprintf(stderr, "offdyn: %s: %s\n", st.pointer.c_str(), n.c_str());
+      for (const auto& n : r.notes) log << "offdyn: " << st.pointer << ": " << n << '\n';
       stages.push_back({{"type", "static"},
                         {"solver", st.static_solver->describe()},
                         {"t", o.t_end},
@@ -446,22 +455,22 @@ int run_model(const Model& model, const RunOptions& opt) {
     if (wall_limit) summary["max_wall_reached"] = true;
   }
   if (const auto bad = writer.non_finite_columns(); !bad.empty()) {
-    std::cerr << "offdyn: warning: " << bad.size() << " column(s) hold non-finite samples (their min, max and mean "
+    log << "offdyn: warning: " << bad.size() << " column(s) hold non-finite samples (their min, max and mean "
               << "in summary.json are null), first '" << bad.front() << "'\n";
   }
   std::ofstream(opt.out_dir / "summary.json") << summary.dump(2) << '\n';
   if (interrupted) {
-    std::cerr << "offdyn: " << failure << " (" << signal_name(stop_signal()) << "); results up to then are in "
+    log << "offdyn: " << failure << " (" << signal_name(stop_signal()) << "); results up to then are in "
               << opt.out_dir.string() << "/\n";
   } else if (code != 0) {
-    std::cerr << "offdyn: analysis failed: " << failure << "\n"
+    log << "offdyn: analysis failed: " << failure << "\n"
               << "offdyn: results up to the failure are in " << opt.out_dir.string() << "/\n";
   } else if (!opt.quiet) {
-    std::cerr << "offdyn: wrote " << writer.rows() << " rows to "
+    log << "offdyn: wrote " << writer.rows() << " rows to "
               << (opt.out_dir / (opt.csv ? "timeseries.csv" : "results.h5")).string() << " and summary.json";
-    if (opt.csv && opt.hdf5) std::cerr << " (and results.h5)";
-    if (writer.vtk()) std::cerr << ", " << writer.vtk()->frames() << " frames to animation.pvd";
-    std::cerr << '\n';
+    if (opt.csv && opt.hdf5) log << " (and results.h5)";
+    if (writer.vtk()) log << ", " << writer.vtk()->frames() << " frames to animation.pvd";
+    log << '\n';
   }
   return code;
 }

@@ -2,11 +2,22 @@
 // timeseries.csv (streamed), summary.json, with a progress report on stderr.
 #pragma once
 #include <filesystem>
+#include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "engine/model.hpp"
 
 namespace offdyn {
+
+// Sees every row run_model writes to timeseries.csv, on the running thread
+// (the Python module keeps them in memory and checks for Ctrl-C there).
+class RowObserver {
+ public:
+  virtual ~RowObserver() = default;
+  virtual void columns(const std::vector<std::string>& names) = 0;  // once, before the first row
+  virtual void row(double t, const double* values) = 0;              // one value per column
+};
 
 struct RunOptions {
   std::filesystem::path out_dir;
@@ -19,6 +30,8 @@ struct RunOptions {
   std::string scene_file;
   std::string case_name;
   double max_wall = 0;  // seconds of wall-clock time; 0 = no limit (run_stages)
+  RowObserver* observer = nullptr;  // also sees the rows (not owned)
+  std::ostream* log = nullptr;      // messages (notes, warnings, errors); null: stderr
 };
 
 // The size timeseries.csv would reach (bytes: rows of the dynamic stages at
