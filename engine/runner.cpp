@@ -172,8 +172,7 @@ class ResultWriter : public OutputSink {
   System& sys_;
   Progress& progress_;
   RangeRecorder& ranges_;
-  RowObserver* observer_;
-  std::vector<double> kept_;  // the row as written, for the observer
+  RowObserver* observer_;  // also sees each row (kept_, as written)
   std::vector<const Channel*> channels_;
   std::vector<int> keep_;
   std::vector<std::string> names_;

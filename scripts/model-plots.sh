@@ -23,3 +23,7 @@ plot splash "models/examples/splash_zone.json" "--channels hoist.tension" ts_hoi
   models/examples/splash_zone_tension.png
 plot jlay "models/jlay/jlay.json --case W1" "--ranges" range_pipe_bending_moment.png \
   models/jlay/W1_bending_moment.png
+plot crane "models/crane/crane.json --case LC-2" "--channels hoist.tension,absorber.extension" ts_hoist.tension.png \
+  models/crane/LC-2_hoist_tension.png
+plot gantry "models/gantry/gantry.json --case Z3-M1F-C1" "--channels leg1.force" ts_leg1.force.png \
+  models/gantry/Z3-M1F-C1_leg1_force.png

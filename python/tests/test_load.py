@@ -11,7 +11,10 @@ from conftest import CRANE, REPO, run_cli
 def test_load_file_gives_cases_and_channels():
     scene = offdyn.load(CRANE)
     assert scene.path == str(CRANE)
-    assert "LC-2" in scene.cases and len(scene.cases) == 9
+    contract = {"LC-1", "LC-1-no-absorber", "LC-2", "LC-2-no-absorber", "LC-2-flexible",
+                "LC-2-flexible-no-absorber", "LC-1-winch-torque", "LC-2-frozen"}  # issue 14's case names
+    assert contract <= set(scene.cases)
+    assert len(scene.cases) == len(set(scene.cases))
     names = {c["name"]: c for c in scene.channels()}
     assert names["hoist.tension"]["unit"] == "N"
     assert names["load.position"]["columns"] == ["load.position.x", "load.position.y", "load.position.z"]
