@@ -54,27 +54,8 @@ std::string src(const std::string& rel) { return std::string(OFFDYN_SOURCE_DIR) 
 // ctest runs the tests in parallel processes: a folder of each process's own.
 std::string tmp(const std::string& name) { return testing::TempDir() + "/" + name + "_" + std::to_string(getpid()); }
 
-// A CSV of numbers: header and columns, parsed with strtod.
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> text;  // the cells, for columns of names
-  std::map<std::string, std::vector<double>> col;
-};
-Csv read_csv(const std::string& path) {
-  Csv c;
-  std::ifstream in(path);
-  std::string line, cell;
-  std::getline(in, line);
-  for (std::stringstream h(line); std::getline(h, cell, ',');) c.header.push_back(cell);
-  while (std::getline(in, line)) {
-    std::vector<std::string> row;
-    for (std::stringstream r(line); std::getline(r, cell, ',');) row.push_back(cell);
-    if (row.size() != c.header.size()) continue;
-    for (std::size_t j = 0; j < row.size(); ++j) c.col[c.header[j]].push_back(std::strtod(row[j].c_str(), nullptr));
-    c.text.push_back(row);
-  }
-  return c;
-}
+using test::read_csv;
+using Csv = test::CsvTable;
 
 // Width and height from the IHDR chunk of a PNG file (0, 0 if not a PNG).
 std::pair<int, int> png_size(const std::string& path) {
@@ -264,8 +245,8 @@ TEST(Post, RangeGraphsShowTheStaticCurveAndTheBand) {
     files.push_back(out + "/" + f["file"].get<std::string>());
     EXPECT_EQ(f["unit"], unit.at(q));
     std::map<std::string, std::vector<double>> kind;  // ranges.csv rows of the line, by kind
-    for (std::size_t i = 0; i < ranges.text.size(); ++i)
-      if (ranges.text[i][0] == "pipe") kind[ranges.text[i][1]].push_back(ranges.col.at(q)[i]);
+    for (std::size_t i = 0; i < ranges.cells.size(); ++i)
+      if (ranges.cells[i][0] == "pipe") kind[ranges.cells[i][1]].push_back(ranges.col.at(q)[i]);
     for (const auto& s : f["series"]) {
       const std::string label = s["label"];
       const std::string k = label.substr(0, label.find(' '));  // "end t=1" -> "end"

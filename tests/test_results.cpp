@@ -59,29 +59,8 @@ std::string tmp(const std::string& name) {
 }
 std::string src(const std::string& rel) { return std::string(OFFDYN_SOURCE_DIR) + "/" + rel; }
 
-// timeseries.csv (or ranges.csv): header and rows of cells.
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::map<std::string, std::vector<double>> col;
-};
-Csv read_csv(const std::string& path) {
-  Csv c;
-  std::ifstream in(path);
-  std::string line, cell;
-  std::getline(in, line);
-  for (std::stringstream h(line); std::getline(h, cell, ',');) c.header.push_back(cell);
-  while (std::getline(in, line)) {
-    std::vector<std::string> row;
-    std::stringstream r(line);
-    while (std::getline(r, cell, ',')) row.push_back(cell);
-    if (!line.empty() && line.back() == ',') row.push_back("");
-    if (row.size() != c.header.size()) continue;
-    for (std::size_t j = 0; j < row.size(); ++j) c.col[c.header[j]].push_back(std::strtod(row[j].c_str(), nullptr));
-    c.rows.push_back(row);
-  }
-  return c;
-}
+using test::read_csv;
+using Csv = test::CsvTable;
 
 std::string write_scene(const std::string& name, const std::string& text) {
   const std::string path = tmp(name) + ".json";
@@ -396,9 +375,9 @@ TEST(Hdf5Results, HoldsTheCsvColumnsWithUnitsStaticsAndRanges) {
   // ranges.csv (10 digits) per kind and quantity.
   const Csv ranges = read_csv(out + "/ranges.csv");
   std::map<std::string, std::map<std::string, std::vector<double>>> kind;  // kind -> quantity -> values
-  for (std::size_t i = 0; i < ranges.rows.size(); ++i)
+  for (std::size_t i = 0; i < ranges.cells.size(); ++i)
     for (std::size_t q = 3; q < ranges.header.size(); ++q)
-      kind[ranges.rows[i][1]][ranges.header[q]].push_back(ranges.col.at(ranges.header[q])[i]);
+      kind[ranges.cells[i][1]][ranges.header[q]].push_back(ranges.col.at(ranges.header[q])[i]);
   ASSERT_EQ(kind.size(), 4u);  // static, end, min, max
   for (const auto& [k, qs] : kind)
     for (const auto& [q, v] : qs) {

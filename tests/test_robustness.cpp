@@ -5,9 +5,7 @@
 // writes the same timeseries.csv byte for byte. Input that must be rejected
 // before any work (exit 2), and the run's limits (--max-wall, the output
 // size, the memory reported).
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,8 +18,6 @@
 
 #include "engine/stages.hpp"
 #include "tests/test_util.hpp"
-
-extern char** environ;
 
 namespace {
 
@@ -43,30 +39,12 @@ std::vector<std::string> lines(const std::string& text) {
 
 std::string tmp(const std::string& name) { return testing::TempDir() + "/robust_" + std::to_string(getpid()) + "_" + name; }
 
-// Starts offdyn with args, its output to log; returns the child's pid.
 pid_t spawn_offdyn(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<std::string> all = {OFFDYN_BIN};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, OFFDYN_BIN, &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return rc == 0 ? pid : -1;
+  return pid_t(test::spawn_offdyn_cli(args, log));
 }
+int exit_code(pid_t pid) { return test::wait_exit_code(int(pid)); }
 
-int exit_code(pid_t pid) {
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1000 + WTERMSIG(status);
-}
-
-// A pendulum on rk4 with a duration it never reaches in a test (1e5 s, 1e7 rows).
+// A pendulum on rk4 with a duration it never reaches in a test.
 // (1e4 s: its 1e6 rows of all channels, 0.4 GB, stay under the output limit
 // that refuses a run of several GB before it starts.)
 std::string endless_pendulum() {

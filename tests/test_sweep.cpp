@@ -8,9 +8,7 @@
 // - limits: the largest mass a spring can carry, dropped from rest at its
 //   free length, under a tension limit X: the peak tension of the undamped
 //   oscillator is 2 m g, so m* = X / (2 g) (an independent closed form).
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -26,8 +24,6 @@
 
 #include "study/grid.hpp"
 #include "tests/test_util.hpp"
-
-extern char** environ;
 
 namespace {
 
@@ -275,25 +271,10 @@ TEST(Sweep, SeedsOfAnIrregularSeaGiveDifferentSeas) {
   EXPECT_EQ(test::read_text(out + "/waves.seed=2,T=4/timeseries.csv"), test::read_text(out + "_single/timeseries.csv"));
 }
 
-pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<std::string> all = args;
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return rc == 0 ? pid : -1;
-}
-
 TEST(Sweep, InterruptKeepsFinishedCasesAndARerunSkipsThem) {
   // T = 1e4 s (1e7 steps) does not end in a test; T = 0.2 s ends at once.
   const std::string scene = write_scene("int", spring_scene()), out = tmp("int_out"), log = tmp("int.log");
-  const pid_t pid = spawn({OFFDYN_BIN, "sweep", scene, "--grid", "T=0.2,1e4", "-j", "2", "--out", out}, log);
+  const pid_t pid = test::spawn_offdyn_cli({"sweep", scene, "--grid", "T=0.2,1e4", "-j", "2", "--out", out}, log);
   ASSERT_GT(pid, 0);
   const auto t0 = std::chrono::steady_clock::now();
   while (!(fs::exists(out + "/T=0.2/result.json") && fs::exists(out + "/T=10000/timeseries.csv")) &&

@@ -1,5 +1,8 @@
 #include "tests/test_util.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -11,6 +14,8 @@
 #include "cli/setup.hpp"
 #include "engine/scene.hpp"
 #include "engine/stages.hpp"
+
+extern char** environ;
 
 namespace offdyn::test {
 
@@ -64,6 +69,45 @@ CliRun run_offdyn_cli(const std::string& args) {
   const std::string base = testing::TempDir() + "/offdyn_run_" + std::to_string(getpid()) + "_" + std::to_string(++calls);
   const int status = std::system((std::string(OFFDYN_BIN) + " " + args + " > " + base + ".out 2> " + base + ".err").c_str());
   return {WEXITSTATUS(status), read_text(base + ".out"), read_text(base + ".err")};
+}
+
+int spawn_offdyn_cli(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> all = {OFFDYN_BIN};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, OFFDYN_BIN, &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? int(pid) : -1;
+}
+
+int wait_exit_code(int pid) {
+  int status = 0;
+  if (waitpid(pid_t(pid), &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1000 + WTERMSIG(status);
+}
+
+CsvTable read_csv(const std::string& path) {
+  CsvTable c;
+  std::ifstream in(path);
+  std::string line, cell;
+  std::getline(in, line);
+  for (std::stringstream h(line); std::getline(h, cell, ',');) c.header.push_back(cell);
+  while (std::getline(in, line)) {
+    std::vector<std::string> row;
+    for (std::stringstream r(line); std::getline(r, cell, ',');) row.push_back(cell);
+    if (!line.empty() && line.back() == ',') row.push_back("");  // an empty last cell
+    if (row.size() != c.header.size()) continue;
+    for (std::size_t j = 0; j < row.size(); ++j) c.col[c.header[j]].push_back(std::strtod(row[j].c_str(), nullptr));
+    c.cells.push_back(row);
+  }
+  return c;
 }
 
 Probe::Probe(const std::string& scene) : model(compile_ok(scene)) {

@@ -3,6 +3,7 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -62,6 +63,22 @@ struct CliRun {
   std::string out, err;
 };
 CliRun run_offdyn_cli(const std::string& args);
+// offdyn started with `args` (the arguments after the program), stdout and
+// stderr into the file `log`, without waiting: the child's pid, or -1.
+int spawn_offdyn_cli(const std::vector<std::string>& args, const std::string& log);
+// The exit status of a child started so, once it ends (1000 + the signal
+// when a signal ended it).
+int wait_exit_code(int pid);
+
+// A CSV file (timeseries.csv, ranges.csv, sweep.csv): the header, each row's
+// cells as text (rows whose number of cells differs from the header's are
+// skipped) and each column parsed with strtod.
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> cells;
+  std::map<std::string, std::vector<double>> col;
+};
+CsvTable read_csv(const std::string& path);
 
 // A compiled scene evaluated at its initial state (velocities may be set
 // after, each re-evaluating): its channels and the loads on its bodies.
