@@ -54,8 +54,8 @@ std::string src(const std::string& rel) { return std::string(OFFDYN_SOURCE_DIR) 
 // ctest runs the tests in parallel processes: a folder of each process's own.
 std::string tmp(const std::string& name) { return testing::TempDir() + "/" + name + "_" + std::to_string(getpid()); }
 
-using test::read_csv;
-using Csv = test::CsvTable;
+using offdyn::test::read_csv;
+using Csv = offdyn::test::CsvTable;
 
 // Width and height from the IHDR chunk of a PNG file (0, 0 if not a PNG).
 std::pair<int, int> png_size(const std::string& path) {

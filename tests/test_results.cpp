@@ -59,8 +59,8 @@ std::string tmp(const std::string& name) {
 }
 std::string src(const std::string& rel) { return std::string(OFFDYN_SOURCE_DIR) + "/" + rel; }
 
-using test::read_csv;
-using Csv = test::CsvTable;
+using offdyn::test::read_csv;
+using Csv = offdyn::test::CsvTable;
 
 std::string write_scene(const std::string& name, const std::string& text) {
   const std::string path = tmp(name) + ".json";
