@@ -13,6 +13,8 @@ option(OFFDYN_BUILD_BENCH "Build the benchmarks" ON)
 # AddressSanitizer + UndefinedBehaviorSanitizer over everything (engine,
 # elements, plugins, the CLI and the tests); scripts/sanitize.sh runs it.
 option(OFFDYN_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# libFuzzer targets in fuzz/ (clang only; scripts/fuzz.sh configures build-fuzz with it).
+option(OFFDYN_FUZZ "Build the libFuzzer targets (clang), everything with ASan and UBSan" OFF)
 # The Python package (python/, docs/python.md), built when pybind11 is found.
 option(OFFDYN_BUILD_PYTHON "Build the Python module offdyn if pybind11 is found" ON)
 
@@ -40,6 +42,14 @@ endif()
 message(STATUS "offdyn: VTK series ${VTK_FOUND} ${VTK_VERSION}, HDF5 results ${HDF5_FOUND} ${HDF5_VERSION}")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(OFFDYN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "OFFDYN_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(OFFDYN_SANITIZE)
   # No recovery: an undefined behaviour ends the program, so a test fails on it.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -53,6 +63,9 @@ add_subdirectory(solvers)
 add_subdirectory(post)
 add_subdirectory(study)
 add_subdirectory(cli)
+if(OFFDYN_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 add_subdirectory(examples/plugin)
 if(OFFDYN_BUILD_PYTHON)
   add_subdirectory(python)

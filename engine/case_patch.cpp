@@ -29,7 +29,8 @@ void patch_by_name(std::vector<WrittenItem>& items, const json& patch, const std
   for (const auto& [key, value] : patch.items()) {
     if (key == "+") continue;  // appended after the patches, so a patch never lands on a new item
     const std::string kptr = ptr + "/" + pointer_token(key);
-    auto it = std::find_if(items.begin(), items.end(), [&](const WrittenItem& w) { return item_name(w.item) == key; });
+    const std::string name = key;  // (a structured binding is not captured by lambdas before C++20)
+    auto it = std::find_if(items.begin(), items.end(), [&](const WrittenItem& w) { return item_name(w.item) == name; });
     if (it == items.end()) {
       std::vector<std::string> names;
       for (const auto& w : items) names.push_back(item_name(w.item));

@@ -157,12 +157,13 @@ void ModelBuilder::add_motion(const std::string& name, std::unique_ptr<Motion> m
 }
 
 void ModelBuilder::add_force(std::unique_ptr<ForceElement> f) {
-  for (const auto& g : model_.forces)
-    if (g->name == f->name) {
-      diag_.error(f->pointer + "/name", "duplicate force name '" + f->name + "'",
-                  "\"" + f->name + "\"", "a name not used by another force");
-      return;
-    }
+  // A set, not a scan of the forces so far: a line of 1e5 elements adds 1e5
+  // SDEs, and the scan made compiling it quadratic (found by fuzzing).
+  if (!force_names_.insert(f->name).second) {
+    diag_.error(f->pointer + "/name", "duplicate force name '" + f->name + "'",
+                "\"" + f->name + "\"", "a name not used by another force");
+    return;
+  }
   model_.forces.push_back(std::move(f));
 }
 

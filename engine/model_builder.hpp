@@ -3,6 +3,7 @@
 #pragma once
 #include <filesystem>
 #include <optional>
+#include <unordered_set>
 
 #include "engine/model.hpp"
 #include "engine/params.hpp"
@@ -73,6 +74,7 @@ class ModelBuilder {
   std::filesystem::path base_dir_;
   bool ground_declared_ = false;
   std::vector<std::string> failed_;
+  std::unordered_set<std::string> force_names_;  // of model_.forces (add_force)
 };
 
 }  // namespace offdyn

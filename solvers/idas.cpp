@@ -283,7 +283,8 @@ class Idas : public Integrator {
     };
     auto note_redundant = [&](const IdasRun& r) {
       if (!r.res) return;
-      for (const auto& [name, n] : r.res->redundant_joints()) {
+      for (const auto& [joint, n] : r.res->redundant_joints()) {
+        const std::string name = joint;  // (a structured binding is not captured by lambdas before C++20)
         auto it = std::find_if(stats.redundant_rows.begin(), stats.redundant_rows.end(),
                                [&](const auto& e) { return e.first == name; });
         if (it == stats.redundant_rows.end()) stats.redundant_rows.emplace_back(name, n);
