@@ -5,21 +5,14 @@
 #include <cstdlib>
 #include <string>
 
-#include "cli/setup.hpp"
 #include "engine/model.hpp"
 #include "engine/scene.hpp"
+#include "fuzz/registry.hpp"
 
 using namespace offdyn;
 
 namespace {
-const Registry& registry() {
-  static Registry reg = [] {
-    Registry r;
-    register_builtin_types(r);
-    return r;
-  }();
-  return reg;
-}
+using fuzz::registry;
 
 // The base scene and up to 8 cases, each compiled as `offdyn validate` does.
 void check(const SceneFile& scene) {

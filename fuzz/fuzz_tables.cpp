@@ -10,22 +10,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/setup.hpp"
 #include "engine/model.hpp"
 #include "engine/scene.hpp"
+#include "fuzz/registry.hpp"
 #include "modules/rao_table.hpp"
 
 using namespace offdyn;
 
 namespace {
-const Registry& registry() {
-  static Registry reg = [] {
-    Registry r;
-    register_builtin_types(r);
-    return r;
-  }();
-  return reg;
-}
+using fuzz::registry;
 std::string temp_path(const char* ext) {
   return "/tmp/offdyn_fuzz_" + std::to_string(getpid()) + ext;
 }
