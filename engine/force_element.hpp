@@ -214,6 +214,17 @@ class ForceElement {
   // Its drawing at a state, for the VTK series: `out` holds what apply()
   // wrote there. False (the default): the element is not drawn.
   virtual bool draw(const EvalContext& ctx, const double* out, ElementDrawing& d) const { return false; }
+  // A slender element's axis (a line's, a beam's), for elements that act on
+  // whichever part of it is near them (a roller): the axis is the chain of
+  // segments from a to b, each between two material points (of one body for a
+  // line's rigid element, of two node bodies for a beam element). A load at
+  // the fraction u of a segment goes (1 - u) to a and u to b. Empty: not
+  // slender. axis_radius() is the section's outer radius (contact surface).
+  struct AxisSegment {
+    PointRef a, b;
+  };
+  virtual std::vector<AxisSegment> axis_segments() const { return {}; }
+  virtual double axis_radius() const { return 0; }
 
   std::string name;
   std::string type;

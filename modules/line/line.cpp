@@ -151,6 +151,13 @@ class Line : public ForceElement {
             {"guide_tension", 1, "N", "effective tension at S, just outside the guide (0 without a guide)"}};
   }
   std::vector<int> bodies() const override { return elems; }
+  // Each rigid element is one segment of the axis, from its first end to its last.
+  std::vector<AxisSegment> axis_segments() const override {
+    std::vector<AxisSegment> s;
+    for (int e : elems) s.push_back({{e, Vec3(-0.5 * l, 0, 0)}, {e, Vec3(0.5 * l, 0, 0)}});
+    return s;
+  }
+  double axis_radius() const override { return 0.5 * sec.diameter; }
   std::vector<std::vector<int>> coupled_bodies() const override {  // each SDE joins two neighbours
     std::vector<std::vector<int>> g;
     for (int k = 0; k + 1 < int(elems.size()); ++k) g.push_back({elems[k], elems[k + 1]});
