@@ -13,6 +13,7 @@ void register_seabed(Registry& reg);
 void register_wind(Registry& reg);
 void register_rao_motion(Registry& reg);
 void register_line(Registry& reg);
+void register_beam(Registry& reg);
 
 // What a Morison cylinder needs (see morison.cpp); assemblies build them directly.
 struct MorisonSpec {

@@ -13,6 +13,7 @@ void register_modules(Registry& reg) {
   register_wind(reg);
   register_rao_motion(reg);
   register_line(reg);
+  register_beam(reg);
 }
 
 }  // namespace offdyn

@@ -212,6 +212,20 @@ TEST(Jacobians, LineSdes) {
       "damping": { "ratio": 0.05 } } ] })", 0.05, 0.3);
 }
 
+TEST(Jacobians, BeamElements) {
+  // A curved beam of 5 corotational elements (issue 16) with unequal bending
+  // stiffnesses, torsion and stiffness-proportional damping, its nodes moved
+  // by up to 0.05 m and turned by up to 0.3 rad each (local rotations up to
+  // ~0.6 rad, stretches of ~2 %), everything moving. The beam's blocks take
+  // the geometric part by central differences inside the element (step 1e-5
+  // of l0 and 1e-5 rad: ~1e-10 of the entries), well inside the tolerance.
+  check_scene("beam elements", R"({ "gravity": [0, 0, -9.81],
+    "assemblies": [ { "name": "st", "type": "beam", "elements": 5, "path": [[0, 0, 0], [3, 1, -1], [5, 2, -3]],
+      "buoyancy": false,
+      "section": { "mass_per_length": 10, "diameter": 0.1, "EA": 1e5, "EI": [2e3, 3e3], "GJ": 1e3 },
+      "damping": { "time_constant": 0.01 } } ] })", 0.05, 0.3);
+}
+
 namespace {
 // A rigid body carrying a Morison cylinder off its origin (drag across and
 // along the axis, added mass both ways), turned and, in the random states,

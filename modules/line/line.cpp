@@ -10,11 +10,11 @@
 #include <cmath>
 #include <sstream>
 
-#include "elements/joint.hpp"
 #include "elements/sde.hpp"
 #include "engine/model_builder.hpp"
 #include "modules/line/catenary.hpp"
 #include "modules/line/guide.hpp"
+#include "modules/line/line_common.hpp"
 #include "modules/line/section.hpp"
 #include "modules/modules.hpp"
 
@@ -48,26 +48,6 @@ class Line : public ForceElement {
     return stored ? guide_overrun(name, payout, stored, l, spacing, ctx.t) : std::string();
   }
 
-  // HMH stress at the worse outer fibre of a pipe at height z: wall tension
-  // T_eff + p_e A_e - p_i A_i (effective to true wall force), bending, the
-  // thin-wall hoop stress (p_i D_i - p_e D_e) / (2 t) and torsion; the radial
-  // stress is neglected.
-  double von_mises(double T_eff, double M, double Mt, double z) const {
-    const double pe = z < water_level ? rho_g * (water_level - z) : 0.0;
-    const double pi = sec.contents_pressure_factor * pe;
-    const double Ae = sec.outer_area(), Ai = 0.25 * M_PI * sec.inner_diameter * sec.inner_diameter;
-    const double Tw = T_eff + pe * Ae - pi * Ai;
-    const double sb = M * sec.outer_radius / sec.second_moment;
-    const double sh = (pi * sec.inner_diameter - pe * sec.diameter) / (2 * sec.wall);
-    const double tau = std::abs(Mt) * sec.outer_radius / (2 * sec.second_moment);
-    double worst = 0;
-    for (double sign : {-1.0, 1.0}) {
-      const double sa = Tw / sec.steel_area + sign * sb;
-      worst = std::max(worst, std::sqrt(sa * sa + sh * sh - sa * sh + 3 * tau * tau));
-    }
-    return worst;
-  }
-
   void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
     const int n = sdes();
     double* tension = out;
@@ -96,7 +76,7 @@ class Line : public ForceElement {
       curvature[k] = std::hypot(m.theta.y(), m.theta.z()) / l;
       torque[k] = -M.x();
       const Vec3 node = 0.5 * (m.x1 + m.x2);
-      vm[k] = sec.pipe ? von_mises(tension[k], bending[k], torque[k], node.z()) : 0.0;
+      vm[k] = pipe_von_mises(sec, tension[k], bending[k], torque[k], node.z(), rho_g, water_level);
       if (seabed && node.z() <= z_bed) td_s = (k + 1) * l, td_x = node;
     }
     double* rest = out + 5 * n;
@@ -202,59 +182,6 @@ class Line : public ForceElement {
   }
 };
 
-// A frame with x along t and z as close to world up as possible.
-Quat frame_along(const Vec3& t) {
-  const Vec3 x = t.normalized();
-  const Vec3 ref = std::abs(x.z()) < 0.99 ? Vec3::UnitZ() : Vec3::UnitX();
-  const Vec3 z = (ref - ref.dot(x) * x).normalized();
-  Mat3 R;
-  R.col(0) = x, R.col(1) = z.cross(x), R.col(2) = z;
-  return Quat(R);
-}
-
-// N + 1 nodes at equal arc length along a polyline.
-std::vector<Vec3> resample(const std::vector<Vec3>& path, int N) {
-  std::vector<double> s{0};
-  for (std::size_t i = 1; i < path.size(); ++i) s.push_back(s.back() + (path[i] - path[i - 1]).norm());
-  std::vector<Vec3> out;
-  std::size_t seg = 1;
-  for (int k = 0; k <= N; ++k) {
-    const double sk = s.back() * k / N;
-    while (seg + 1 < path.size() && s[seg] < sk) ++seg;
-    const double f = s[seg] > s[seg - 1] ? (sk - s[seg - 1]) / (s[seg] - s[seg - 1]) : 0.0;
-    out.push_back(path[seg - 1] + f * (path[seg] - path[seg - 1]));
-  }
-  return out;
-}
-
-const std::vector<ParamSpec>& end_fields() {
-  static const std::vector<ParamSpec> f = {
-      param("joint", PType::Choice, "free end, pinned (spherical) or clamped (fixed)").one_of({"free", "spherical", "fixed"}).def("free"),
-      param("body", PType::BodyName, "the body it is joined to").def("ground"),
-      param("point", PType::Vec3, "joint point, body frame; default where the end starts").u("m")};
-  return f;
-}
-
-void add_end(const ParamReader& e, ModelBuilder& b, const std::string& name, int elem, const Vec3& local,
-             const Vec3& where) {
-  const std::string kind = e.str("joint");
-  if (kind == "free") return;
-  auto j = std::make_unique<RigidJoint>();
-  j->name = name;
-  j->type = kind;
-  j->pointer = e.pointer();
-  j->kind = kind == "fixed" ? RigidJoint::Kind::Fixed : RigidJoint::Kind::Spherical;
-  j->body1 = b.body(e.str("body"), e.ptr("body"));
-  j->body2 = elem;
-  const Mat3 R1 = b.initial_rotation(j->body1), R2 = b.initial_rotation(elem);
-  const Vec3 r1 = b.initial_position({j->body1, Vec3::Zero()});
-  j->s1 = e.has("point") ? e.vec3("point") : Vec3(R1.transpose() * (where - r1));
-  j->s2 = local;
-  j->F1 = R1.transpose();  // world axes at the start, in each body
-  j->F2 = R2.transpose();
-  b.add_constraint(std::move(j));
-}
-
 // The pay-out guide of a line (guide.hpp), in the guide body's frame.
 struct GuideSetup {
   int stored = 0;            // elements held in the guide at the start
@@ -339,29 +266,8 @@ void build(const ParamReader& r, ModelBuilder& b) {
   const Environment& env = b.environment();
   // Initial geometry: nodes along a straight line, a path or a catenary.
   std::vector<Vec3> path;
-  if (r.has("path") == (r.has("from") || r.has("to"))) {
-    r.error("", "give 'from' and 'to', or a 'path'", "", "the initial geometry of the line");
-    return;
-  }
-  if (r.has("path")) {
-    path = r.vec3_list("path");
-    if (path.size() < 2) {
-      r.error("path", "a path needs at least two points", std::to_string(path.size()));
-      return;
-    }
-  } else {
-    if (!r.has("from") || !r.has("to")) {
-      r.error(r.has("from") ? "to" : "from", "a line needs both 'from' and 'to'");
-      return;
-    }
-    path = {r.vec3("from"), r.vec3("to")};
-  }
   double geo = 0;
-  for (std::size_t i = 1; i < path.size(); ++i) geo += (path[i] - path[i - 1]).norm();
-  if (geo <= 0) {
-    r.error("to", "the line has zero length", "", "two different end points");
-    return;
-  }
+  if (!read_polyline(r, path, geo)) return;
   const double L = r.has("length") ? r.number("length") : geo;
   std::string shape = r.str("shape");
   const double z_bed = r.flag("seabed_contact") && std::isfinite(env.water_depth)
@@ -541,11 +447,7 @@ void register_line(Registry& reg) {
             "or auto: the catenary when the line is longer than the chord (slack), else straight").one_of({"auto", "straight", "catenary"}).def("auto"),
       param("length", PType::Number, "unstretched length; default the initial geometry's").u("m").gt(0),
       param("section", PType::Object, "pipe geometry and material, or direct properties").with(section_params()).req(),
-      param("hydro", PType::Object, "Morison coefficients of every element").with({
-          param("cd_normal", PType::Number, "drag across the axis").ge(0).def(0.0),
-          param("cd_tangential", PType::Number, "drag along the axis (area pi D l)").ge(0).def(0.0),
-          param("ca_normal", PType::Number, "added mass across the axis").ge(0).def(0.0),
-          param("ca_tangential", PType::Number, "added mass along the axis").ge(0).def(0.0)}),
+      param("hydro", PType::Object, "Morison coefficients of every element").with(hydro_fields()),
       param("buoyancy", PType::Bool, "buoyancy of the wet part of every element").def(true),
       param("seabed_contact", PType::Bool, "contact of the element ends with the environment's seabed").def(false),
       param("seabed_offset", PType::Number, "the axis touches when this close above the seabed (0: the axis rests on it)").u("m").ge(0).def(0.0),

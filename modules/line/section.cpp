@@ -1,5 +1,6 @@
 #include "modules/line/section.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace offdyn {
@@ -92,6 +93,24 @@ LineSection read_section(const ParamReader& s) {
     c.polar_radius2 = c.diameter * c.diameter / 8;
   }
   return c;
+}
+
+double pipe_von_mises(const LineSection& sec, double T_eff, double M, double Mt, double z, double rho_g,
+                      double water_level) {
+  if (!sec.pipe) return 0.0;
+  const double pe = z < water_level ? rho_g * (water_level - z) : 0.0;
+  const double pi = sec.contents_pressure_factor * pe;
+  const double Ae = sec.outer_area(), Ai = 0.25 * M_PI * sec.inner_diameter * sec.inner_diameter;
+  const double Tw = T_eff + pe * Ae - pi * Ai;
+  const double sb = M * sec.outer_radius / sec.second_moment;
+  const double sh = (pi * sec.inner_diameter - pe * sec.diameter) / (2 * sec.wall);
+  const double tau = std::abs(Mt) * sec.outer_radius / (2 * sec.second_moment);
+  double worst = 0;
+  for (double sign : {-1.0, 1.0}) {
+    const double sa = Tw / sec.steel_area + sign * sb;
+    worst = std::max(worst, std::sqrt(sa * sa + sh * sh - sa * sh + 3 * tau * tau));
+  }
+  return worst;
 }
 
 }  // namespace offdyn

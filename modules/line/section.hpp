@@ -22,4 +22,13 @@ struct LineSection {
 LineSection read_section(const ParamReader& s);
 const std::vector<ParamSpec>& section_params();
 
+// HMH stress at the worse outer fibre of a pipe section (0 for direct
+// properties) at height z, under effective tension T_eff, bending moment M
+// and torque Mt: wall tension T_eff + p_e A_e - p_i A_i (effective to true
+// wall force), bending, the thin-wall hoop stress (p_i D_i - p_e D_e) / (2 t)
+// and torsion; the radial stress is neglected. p_e = rho_g (water_level - z)
+// below the still water level, p_i = contents_pressure_factor p_e.
+double pipe_von_mises(const LineSection& sec, double T_eff, double M, double Mt, double z, double rho_g,
+                      double water_level);
+
 }  // namespace offdyn
