@@ -25,12 +25,12 @@ std::string cantilever(const std::string& type, int n) {
   const double l = 10.0 / n;
   std::ostringstream s;
   s.precision(17);
-  s << R"({ "gravity": [0, 0, 0], "assemblies": [ { "name": "b", "type": ")" << type << R"(", "elements": )" << n
+  s << R"({ "gravity": [0, 0, 0], "motions": { "P": { "type": "expr", "value": "-2e4 * t" } }, "assemblies": [ { "name": "b", "type": ")" << type << R"(", "elements": )" << n
     << R"(, "from": [0, 0, 0], "to": [10, 0, 0], "buoyancy": false,
       "section": { "mass_per_length": 1, "diameter": 0.1, "EA": 1e12, "EI": 1e6 },
       "ends": { "first": { "joint": "fixed" } } } ],
     "forces": [ { "name": "P", "type": "external", "body": "b.last", "point": [)"
-    << (type == "line" ? 0.5 * l : 0.0) << R"(, 0, 0], "force": [0, 0, "=-2e4 * t"] } ],
+    << (type == "line" ? 0.5 * l : 0.0) << R"(, 0, 0], "force": [0, 0, "P"] } ],
     "analysis": [ { "type": "static", "time": 1, "load_steps": 10, "gravity_ramp": false } ] })";
   return s.str();
 }
