@@ -14,6 +14,8 @@
 
 #include "bench/rhs_timing.hpp"
 #include "cli/setup.hpp"
+#include "engine/integrator.hpp"
+#include "engine/model.hpp"
 #include "engine/scene.hpp"
 #include "engine/system.hpp"
 

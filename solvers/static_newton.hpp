@@ -62,6 +62,9 @@ class StaticNewton : public StaticSolver {
   double merit(const Eigen::VectorXd& r, int nu, double F) const;
   void prepare(System& sys, const std::vector<double>& y);
   bool newton(System& sys, std::vector<double>& y, double t, StaticResult& res);
+  // Full steps on trial where they raise the residual (newton()); off during
+  // the stability restarts, which must keep going downhill from a saddle.
+  bool watchdog_ = true;
   // The Newton step dx for the residual r at (y, lambda): the Jacobian's
   // columns of q by coloured forward differences (NewtonPattern), those of
   // lambda analytic (-G^T, 0), solved by KLU. The force rows get -mu M: with

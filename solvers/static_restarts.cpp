@@ -222,7 +222,10 @@ bool StaticNewton::try_offered_starts(System& sys, std::vector<double>& y, doubl
   zero_velocities(m, y_try);
   const Eigen::VectorXd lambda_before = lambda_;
   StaticResult trial = res;
-  if (!newton(sys, y_try, t, trial)) {
+  watchdog_ = false;  // off a saddle: only steps downhill, or Newton may go back to it
+  const bool converged = newton(sys, y_try, t, trial);
+  watchdog_ = true;
+  if (!converged) {
     res.iterations = trial.iterations, res.jacobians = trial.jacobians, res.jacobian_evaluations = trial.jacobian_evaluations;
     lambda_ = lambda_before;
     prepare(sys, y);  // newton() set the per-coordinate data for y_try
@@ -319,7 +322,9 @@ bool StaticNewton::pseudo_transient(System& sys, std::vector<double>& y, double 
       StaticResult trial = res;
       const int keep = max_iterations;
       max_iterations = std::min(max_iterations, kShortcutIterations);
+      watchdog_ = false;  // part way down from a saddle: only steps downhill
       const bool ok = newton(sys, y_newton, t, trial);
+      watchdog_ = true;
       max_iterations = keep;
       if (ok) {
         y.swap(y_newton);

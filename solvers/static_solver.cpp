@@ -211,16 +211,21 @@ bool StaticNewton::newton(System& sys, std::vector<double>& y, double t, StaticR
     return false;
   };
   // Watchdog (Chamberlain, Powell, Lemarechal & Pedersen 1982): where the
-  // full step raises the residual, it is still taken, and kept if within
-  // kWatch more full steps the residual falls below where it was; else the
-  // iteration goes back there and backtracks as usual. A slender structure
-  // with stiff axial springs under large rotations needs it: a Newton step
-  // moves its nodes along straight lines, which stretches the elements at
-  // second order (EA theta^2 / 2, far above the load), and the next step
-  // takes that back; a monotone search instead cuts the steps to nothing.
-  constexpr int kWatch = 3;
-  std::vector<double> y_watch;
-  Eigen::VectorXd lambda_watch, r_watch;
+  // line search would cut the step below kCut (or find none), the full step
+  // is taken instead on trial, and kept if within two more full steps the
+  // residual falls below where it was; else the iteration goes back there
+  // and takes the line search's step. A slender structure with stiff axial
+  // springs under large rotations needs it: a Newton step moves its nodes
+  // along straight lines, which stretches the elements at second order
+  // (EA theta^2 / 2, far above the load), and the next step takes that
+  // back; a monotone search instead cuts the steps to nothing. Trials only
+  // undamped (mu = 0), above the round-off floor (below it no step improves
+  // for long, and the stop at the floor applies) and outside the stability
+  // restarts (watchdog_), which must keep going downhill from a saddle.
+  constexpr int kWatch = 3;  // the step that raised it and two more
+  constexpr double kCut = 0.25;
+  std::vector<double> y_watch, y_full;
+  Eigen::VectorXd lambda_watch, r_watch, l_full, r_full;
   double m_watch = 0;
   int watch = 0;  // full steps left on trial (0: none)
   for (int it = 0; it < max_iterations; ++it) {
@@ -230,37 +235,34 @@ bool StaticNewton::newton(System& sys, std::vector<double>& y, double t, StaticR
     }
     ++res.iterations;
     dx = step(sys, y, t, lambda, r, mu, res);
-    if (!dx.allFinite()) return false;
-    const double m0 = merit(r, nu, F);
-    if (watch > 0 || (mu == 0 && m_watch == 0)) {
+    // No step to be had (the solve is not accurate to 1e-8 of a residual
+    // at round-off): converged there if it is at the floor.
+    auto at_floor = [&] {
+      if (watch > 0 || !converged(true)) return false;
+      lambda_ = lambda;
+      return true;
+    };
+    if (!dx.allFinite()) return at_floor();
+    if (watch > 0) {  // on trial: full steps
       y_try = y;
       sys.displace(y_try.data(), dx.data(), 1.0);
       Eigen::VectorXd l_try = lambda + dx.tail(nc);
       residual(sys, y_try, t, l_try, r_try);
       const double m1 = merit(r_try, nu, F);
-      const double ref = watch > 0 ? m_watch : m0;
-      if (std::isfinite(m1) && m1 < (1 - 1e-4) * ref) {  // progress: the trial (if any) succeeded
-        y = y_try, lambda = l_try, r = r_try;
-        watch = 0, m_watch = 0;
-        if (mu > 0) mu = mu < 1e-6 * kMu0 ? 0.0 : 0.1 * mu;
-        continue;
-      }
-      if (watch == 0) {  // start a trial from here
-        y_watch = y, lambda_watch = lambda, r_watch = r, m_watch = m0;
-        watch = kWatch;
-      }
-      if (std::isfinite(m1) && --watch > 0) {
+      if (std::isfinite(m1) && (m1 < (1 - 1e-4) * m_watch || --watch > 0)) {
+        if (m1 < (1 - 1e-4) * m_watch) watch = 0, m_watch = 0;  // the trial succeeded
         y = y_try, lambda = l_try, r = r_try;
         continue;
       }
-      // The trial failed: back to where it began, and the line search from there.
+      // The trial failed: back to where it began, and the line search there
+      // (m_watch stays set: no new trial before a backtracked step).
+      watch = 0;
       y = y_watch, lambda = lambda_watch, r = r_watch;
-      watch = 0;  // m_watch stays set: no new trial until a backtracked step is accepted
       dx = step(sys, y, t, lambda, r, mu, res);
       if (!dx.allFinite()) return false;
     }
     // Backtracking line search on the scaled residual.
-    const double mb = merit(r, nu, F);
+    const double m0 = merit(r, nu, F);
     double a = 1;
     bool accepted = false;
     for (int ls = 0; ls < 12; ++ls, a *= 0.5) {
@@ -268,13 +270,24 @@ bool StaticNewton::newton(System& sys, std::vector<double>& y, double t, StaticR
       sys.displace(y_try.data(), dx.data(), a);
       Eigen::VectorXd l_try = lambda + a * dx.tail(nc);
       residual(sys, y_try, t, l_try, r_try);
-      if (merit(r_try, nu, F) < (1 - 1e-4 * a) * mb) {
+      if (ls == 0) y_full = y_try, l_full = l_try, r_full = r_try;
+      if (merit(r_try, nu, F) < (1 - 1e-4 * a) * m0) {
+        if (a < kCut && mu == 0 && m_watch == 0 && watchdog_ && r.head(nu).cwiseAbs().maxCoeff() > floor_of() &&
+            std::isfinite(merit(r_full, nu, F)))
+          break;  // to the trial below
         y = y_try;
         lambda = l_try;
         r = r_try;
         accepted = true;
         break;
       }
+    }
+    if (!accepted && mu == 0 && m_watch == 0 && watchdog_ && r.head(nu).cwiseAbs().maxCoeff() > floor_of() &&
+        std::isfinite(merit(r_full, nu, F))) {
+      y_watch = y, lambda_watch = lambda, r_watch = r, m_watch = m0;
+      watch = kWatch - 1;
+      y = y_full, lambda = l_full, r = r_full;
+      continue;
     }
     if (accepted) m_watch = 0;  // trials allowed again
     if (!accepted && converged(true)) {  // no step improves on round-off

@@ -212,6 +212,54 @@ TEST(V5_BeamCantilever, FirstThreeFrequenciesConvergeAtSecondOrder) {
   }
 }
 
+TEST(V5_BeamCantilever, GeneralizedAlphaFreeVibrationHasTheFirstPeriod) {
+  // The cantilever of the frequency test (N = 16) held deflected by a tip
+  // load in statics and let go (the load is 10 N at t <= 0 only):
+  // generalized_alpha (rho_inf 0.8, dt = T1/200, the beam's analytic
+  // Jacobian) must swing it at the first period T1 = 2 pi / omega_1 =
+  // 1.7870 s, the release exciting mainly the first mode (97 % of the static
+  // tip deflection). Asserted: the mean period over the first 4 cycles
+  // (5 zero crossings of the tip the same way) within 0.5 % of T1 (discretisation 0.25 % at N
+  // = 16, the step's period error ~1e-4, the higher modes shift single
+  // crossings by ~0.1 %), and the amplitude after 5 periods within 5 % of
+  // the static deflection P L^3/(3 EI) (the numerical damping of rho_inf 0.8
+  // at omega_1 h = 0.03 is ~1e-5 per period, but the higher modes' 3 %
+  // add to single peaks).
+  const double T1 = 2 * M_PI / (1.875104068711961 * 1.875104068711961 * std::sqrt(1e6 / (100 * 1e4)));
+  const std::string sec = R"({ "mass_per_length": 100, "diameter": 0.01, "EA": 1e9, "EI": 1e6 })";
+  char analysis[512];
+  std::snprintf(analysis, sizeof analysis, R"({ "type": "static" }, { "type": "dynamic", "t_end": %.17g,
+      "solver": { "type": "generalized_alpha", "dt": %.17g, "rho_inf": 0.8 } })", 5.3 * T1, T1 / 200);
+  auto m = test::compile_ok(cantilever(16, 10, sec, R"({ "name": "P", "type": "external", "body": "b.last", "force": [0, 0, "P"] })",
+                                       0, analysis, R"JS("motions": { "P": { "type": "expr", "value": "-10 * (t <= 0)" } },)JS"));
+  ASSERT_TRUE(m);
+  System sys(*m);
+  auto y = sys.initial_state();
+  ASSERT_TRUE(solve_static(*m, sys, y).ok);
+  const double d0 = -position(*m, y, "b.last").z(), ds = 10 * 1000 / (3 * 1e6);
+  EXPECT_NEAR(d0 / ds, 1.0, 1e-6);
+  test::Recorder rec;
+  rec.n = int(y.size());
+  SolverStats stats;
+  const Stage& st = m->stages.at(1);
+  const IntegrationResult res = st.solver->integrate(sys, y, 0.0, st.t_end, T1 / 200, rec, stats);
+  ASSERT_TRUE(res.ok) << res.message;
+  const int off = m->bodies[m->body_index.at("b.last")].state_offset + 2;
+  std::vector<double> down;  // times where the tip rises through z = 0 (its deflection falls through 0)
+  double peak = 0;
+  for (std::size_t i = 1; i < rec.t.size(); ++i) {
+    const double z0 = rec.y[i - 1][off], z1 = rec.y[i][off];
+    if (z0 < 0 && z1 >= 0) down.push_back(rec.t[i - 1] + (rec.t[i] - rec.t[i - 1]) * (-z0) / (z1 - z0));
+    if (rec.t[i] > 4.5 * T1) peak = std::max(peak, std::abs(z1));
+  }
+  ASSERT_GE(down.size(), 5u);
+  const double period = (down[4] - down[0]) / 4;
+  std::printf("beam free vibration: period %.6f s (T1 %.6f s, %.2e), amplitude after 5 periods %.6e m (static %.6e m), %ld steps\n",
+              period, T1, period / T1 - 1, peak, ds, long(stats.steps));
+  EXPECT_NEAR(period / T1, 1.0, 5e-3);
+  EXPECT_NEAR(peak / ds, 1.0, 0.05);
+}
+
 namespace {
 
 // The elastica of a cantilever under a dead tip load across it, P L^2/EI =
