@@ -29,7 +29,7 @@ std::string cantilever(const std::string& type, int n) {
   s.precision(17);
   s << R"({ "gravity": [0, 0, 0], "motions": { "P": { "type": "expr", "value": "-2e4 * t" } }, "assemblies": [ { "name": "b", "type": ")" << type << R"(", "elements": )" << n
     << R"(, "from": [0, 0, 0], "to": [10, 0, 0], "buoyancy": false,
-      "section": { "mass_per_length": 1, "diameter": 0.1, "EA": 1e12, "EI": 1e6 },
+      "section": { "mass_per_length": 1, "diameter": 0.1, "EA": 1e10, "EI": 1e6 },
       "ends": { "first": { "joint": "fixed" } } } ],
     "forces": [ { "name": "P", "type": "external", "body": "b.last", "point": [)"
     << (type == "line" ? 0.5 * l : 0.0) << R"(, 0, 0], "force": [0, 0, "P"] } ],
@@ -68,8 +68,8 @@ void BM_CantileverRhs(benchmark::State& state, const std::string& type) {
   bench::time_rhs(state, cantilever(type, n), n, "s_per_element");
 }
 
-BENCHMARK_CAPTURE(BM_CantileverStatics, beam, std::string("beam"))->Arg(8)->Arg(16)->Arg(32)->Arg(100)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_CantileverStatics, line, std::string("line"))->Arg(16)->Arg(32)->Arg(100)->Arg(400)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CantileverStatics, beam, std::string("beam"))->Arg(8)->Arg(16)->Arg(32)->Arg(64)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_CantileverStatics, line, std::string("line"))->Arg(16)->Arg(64)->Arg(256)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_CantileverRhs, beam, std::string("beam"))->Arg(100);
 BENCHMARK_CAPTURE(BM_CantileverRhs, line, std::string("line"))->Arg(100);
 

@@ -220,7 +220,9 @@ TEST(Cli, StaticStageAtALaterTimeWritesThatTime) {
   EXPECT_DOUBLE_EQ(summary["stages"][0]["t"].get<double>(), 1.0);
   const auto st = nlohmann::json::parse(read(out + "/static.json"));
   EXPECT_NEAR(st["deck.position.x"].get<double>(), 1.0, 1e-12) << st.dump();
-  EXPECT_NEAR(st["s.tension"].get<double>(), 9.81, 1e-6) << st.dump();
+  // The static tolerance is 1e-6 of the largest load at the start (the
+  // spring's 1000 N, stretched by 1 m): 1e-3 N of residual force.
+  EXPECT_NEAR(st["s.tension"].get<double>(), 9.81, 1e-3) << st.dump();
   // Sideways the mass hangs on the spring's geometric stiffness T/l ~ 9.7 N/m
   // only: the static tolerance (1e-6 N of residual force) allows 1e-7 m.
   EXPECT_NEAR(st["p.position.x"].get<double>(), 1.0, 1e-6) << st.dump();
