@@ -185,6 +185,9 @@ int run_cli(int argc, char** argv) {
   std::vector<std::string> formats;
   run->add_option("--format", formats, "result files: csv (default; timeseries.csv, ranges.csv), hdf5 (results.h5), "
                   "or both: csv,hdf5")->delimiter(',')->check(CLI::IsMember({"csv", "hdf5"}));
+  std::string resume_dir;
+  run->add_option("--resume", resume_dir, "go on from the checkpoint in this run folder (output.checkpoint_every), "
+                  "with the scene, case and options that wrote it");
   bool strict = false;
   run->add_flag("--strict", strict, "fail (exit 3) where a stage ends with a warning: an unstable or "
                 "unchecked static equilibrium, a part nothing holds");
@@ -418,6 +421,14 @@ int run_cli(int argc, char** argv) {
   }
   opt.scene_file = run_c.scene;
   opt.case_name = run_c.case_name;
+  if (!resume_dir.empty()) {  // the run goes on in its own folder
+    if (!out_dir.empty() && std::filesystem::weakly_canonical(out_dir) != std::filesystem::weakly_canonical(resume_dir)) {
+      std::cerr << "offdyn: error: --resume " << resume_dir << " goes on in that folder; --out " << out_dir
+                << " names another\n";
+      return kInvalid;
+    }
+    out_dir = resume_dir, opt.resume = true;
+  }
   opt.out_dir = out_dir.empty() ? std::filesystem::path("results") /
                                       (scene.path.stem().string() +
                                        (run_c.case_name.empty() ? "" : "-" + run_c.case_name))

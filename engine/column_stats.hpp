@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -54,6 +55,18 @@ struct ColumnStats {
       d_sq += dv * dv / dt, d_sum += dv, d_time += dt;
     }
     t_last = t, prev_t = t, prev_v = v;
+  }
+  // Every field, in order, for checkpoints (counts as doubles: exact to 2^53).
+  std::vector<double> state() const {
+    return {min, max, sum, double(n), double(non_finite), t_min, t_max, w_mean, w_m2, t_first, t_last,
+            prev_t, prev_v, d_sq, d_sum, d_time};
+  }
+  bool restore(const std::vector<double>& s) {
+    if (s.size() != 16) return false;
+    min = s[0], max = s[1], sum = s[2], n = long(s[3]), non_finite = long(s[4]), t_min = s[5], t_max = s[6];
+    w_mean = s[7], w_m2 = s[8], t_first = s[9], t_last = s[10], prev_t = s[11], prev_v = s[12];
+    d_sq = s[13], d_sum = s[14], d_time = s[15];
+    return true;
   }
   double mean() const { return sum / double(n); }
   double std_dev() const { return n > 0 ? std::sqrt(std::max(w_m2, 0.0) / double(n)) : 0.0; }  // of the samples (/ n)

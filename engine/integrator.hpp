@@ -26,10 +26,24 @@ struct SolverStats {
 };
 
 // Receives the state at each output time t0, t0 + dt_out, ..., t_end.
+//
+// It also takes the checkpoints (output.checkpoint_every, engine/checkpoint.hpp)
+// of the solvers that can write them (Integrator::checkpoints): after each
+// accepted step whose samples are written, such a solver asks
+// checkpoint_due(t), and when it is, hands over with checkpoint() what it
+// needs besides y to go on exactly as if it had never stopped (its step
+// size, controller and iteration-matrix state, the next output index). At
+// the start of integrate it asks resume_state(): non-null, it continues
+// from that state (y then holds the state at the checkpoint; t0 and t_end
+// are still the stage's, so the output grid is the same) instead of
+// starting at t0, and does not sample t0 again.
 class OutputSink {
  public:
   virtual ~OutputSink() = default;
   virtual void sample(double t, const double* y) = 0;
+  virtual bool checkpoint_due(double t) { return false; }
+  virtual void checkpoint(double t, const std::vector<double>& y, const std::vector<double>& solver_state) {}
+  virtual const std::vector<double>* resume_state() { return nullptr; }
 };
 
 struct IntegrationResult {
@@ -48,6 +62,8 @@ class Integrator {
   // Fixed step and the method's stability bound on |lambda| dt (0: adaptive or implicit).
   virtual double fixed_step() const { return 0; }
   virtual double stability_bound() const { return 0; }
+  // It writes checkpoints and resumes from them (see OutputSink).
+  virtual bool checkpoints() const { return false; }
 };
 
 struct StaticResult {

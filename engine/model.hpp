@@ -95,6 +95,8 @@ struct Model {
   std::vector<std::vector<int>> sum_terms;
   std::vector<Stage> stages;
   double output_dt = 0.01;
+  double checkpoint_every = 0;  // output.checkpoint_every (simulated s); 0: no checkpoints
+  std::string fingerprint;      // of the scene compiled (engine/checkpoint.hpp), for resumed runs
   std::vector<std::string> output_channels;  // selected names; empty: all
   double divergence_limit = 1e8;
   std::vector<double> range_times;  // snapshots in ranges.csv (see ForceElement::range_abscissa)

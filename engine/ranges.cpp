@@ -1,5 +1,7 @@
 #include "engine/ranges.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -86,6 +88,36 @@ void RangeRecorder::write(const std::filesystem::path& file) const {
     row("min", "", [&](std::size_t q, std::size_t k) { return l.lo[q][k]; });
     row("max", "", [&](std::size_t q, std::size_t k) { return l.hi[q][k]; });
   }
+}
+
+nlohmann::json RangeRecorder::state() const {
+  nlohmann::json lines = nlohmann::json::array(), snaps = nlohmann::json::array();
+  for (const auto& l : lines_) lines.push_back({{"lo", l.lo}, {"hi", l.hi}});
+  for (const auto& s : snaps_) snaps.push_back({{"kind", s.kind}, {"t", s.t}, {"values", s.values}});
+  return {{"lines", lines}, {"snapshots", snaps}, {"taken", taken_}};
+}
+
+bool RangeRecorder::restore(const nlohmann::json& s) {
+  try {
+    const auto& lines = s.at("lines");
+    if (lines.size() != lines_.size()) return false;
+    for (std::size_t i = 0; i < lines_.size(); ++i) {
+      auto lo = lines[i].at("lo").get<std::vector<std::vector<double>>>();
+      auto hi = lines[i].at("hi").get<std::vector<std::vector<double>>>();
+      if (lo.size() != lines_[i].lo.size() || hi.size() != lines_[i].hi.size()) return false;
+      lines_[i].lo = std::move(lo), lines_[i].hi = std::move(hi);
+    }
+    snaps_.clear();
+    for (const auto& j : s.at("snapshots"))
+      snaps_.push_back({j.at("kind").get<std::string>(), j.at("t").get<double>(),
+                        j.at("values").get<std::vector<std::vector<std::vector<double>>>>()});
+    auto taken = s.at("taken").get<std::vector<char>>();
+    if (taken.size() != taken_.size()) return false;
+    taken_ = std::move(taken);
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
+  return true;
 }
 
 }  // namespace offdyn

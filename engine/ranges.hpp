@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "engine/model.hpp"
 
 namespace offdyn {
@@ -19,6 +21,10 @@ class RangeRecorder {
   // A snapshot labelled `kind` ("static", "end").
   void snapshot(const std::string& kind, double t, const double* outputs);
   void write(const std::filesystem::path& file) const;
+  // What it has taken in (envelopes, snapshots, range times taken), for
+  // checkpoints; restore() is false where the state is not of this model.
+  nlohmann::json state() const;
+  bool restore(const nlohmann::json& s);
 
   struct Line {
     std::string name;

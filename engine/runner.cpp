@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -18,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/checkpoint.hpp"
 #include "engine/column_stats.hpp"
 #include "engine/hdf5_results.hpp"
 #include "engine/vtk_series.hpp"
@@ -73,8 +75,10 @@ class Progress {
 
 class ResultWriter : public OutputSink {
  public:
+  // resume_bytes >= 0: a resumed run, whose timeseries.csv is cut back to
+  // that many bytes (the rows up to its checkpoint) and continued.
   ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress, RangeRecorder& ranges,
-               bool csv = true, RowObserver* observer = nullptr)
+               bool csv = true, RowObserver* observer = nullptr, long long resume_bytes = -1)
       : sys_(sys), progress_(progress), ranges_(ranges), csv_on_(csv), observer_(observer) {
     const Model& m = sys.model();
     // Columns in the order the user listed them (a channel or one column of it).
@@ -104,6 +108,13 @@ class ResultWriter : public OutputSink {
     irregular_ = m.environment->wave_components().size() > 1;
     last_flush_ = Clock::now();
     if (!csv_on_) return;
+    if (resume_bytes >= 0) {
+      std::error_code ec;
+      std::filesystem::resize_file(dir / "timeseries.csv", std::uintmax_t(resume_bytes), ec);
+      if (!ec) csv_.open(dir / "timeseries.csv", std::ios::app);
+      csv_ << std::setprecision(12);
+      return;
+    }
     csv_.open(dir / "timeseries.csv");
     csv_ << "time";
     for (const auto& n : names_) csv_ << ',' << n;
@@ -144,6 +155,29 @@ class ResultWriter : public OutputSink {
   VtkSeries* vtk() { return vtk_.get(); }
   const std::vector<std::string>& names() const { return names_; }
   const std::vector<std::string>& units() const { return units_; }
+
+  // What it has written and taken in, for checkpoints (the file flushed first).
+  nlohmann::json state() {
+    if (csv_on_) csv_.flush();
+    nlohmann::json stats = nlohmann::json::array();
+    for (const auto& c : stats_) stats.push_back(c.state());
+    return {{"rows", rows_}, {"csv_bytes", csv_on_ ? (long long)csv_.tellp() : 0LL}, {"columns", names_},
+            {"stats", stats}, {"static", static_}};
+  }
+  bool restore(const nlohmann::json& s) {
+    try {
+      if (s.at("columns").get<std::vector<std::string>>() != names_) return false;
+      rows_ = s.at("rows").get<long>();
+      static_ = s.at("static").get<std::vector<double>>();
+      const auto& stats = s.at("stats");
+      if (stats.size() != stats_.size() || static_.size() != names_.size()) return false;
+      for (std::size_t j = 0; j < stats_.size(); ++j)
+        if (!stats_[j].restore(stats[j].get<std::vector<double>>())) return false;
+    } catch (const nlohmann::json::exception&) {
+      return false;
+    }
+    return true;
+  }
 
   void close() {
     if (csv_on_) csv_.flush();
@@ -276,6 +310,17 @@ double peak_memory_mb() {
   if (getrusage(RUSAGE_SELF, &u) != 0) return -1;
   return double(u.ru_maxrss) / 1024.0;
 }
+// The runner's checkpoints: run_stages's point, saved with the results so far (save).
+class RunCheckpoints : public Checkpointer {
+ public:
+  RunCheckpoints(double every, std::function<void(const RunPoint&)> save) : every_(every), save_(std::move(save)) {}
+  double every() const override { return every_; }
+  void save(const RunPoint& p) override { save_(p); }
+
+ private:
+  double every_;
+  std::function<void(const RunPoint&)> save_;
+};
 }  // namespace
 
 int run_model(const Model& model, const RunOptions& opt) {
@@ -304,6 +349,28 @@ int run_model(const Model& model, const RunOptions& opt) {
     }
     if (!err.empty() || vtk) return 2;
   }
+  if ((model.checkpoint_every > 0 || opt.resume) && (opt.hdf5 || opt.vtk || model.vtk.enabled || !opt.csv)) {
+    log << "offdyn: error: checkpoints and resumed runs write timeseries.csv and ranges.csv only (not --format hdf5 "
+           "or a ParaView series yet)\n";
+    return 2;
+  }
+  // A resumed run: its checkpoint, checked against this model before anything is written.
+  nlohmann::json ck = nlohmann::json::object();
+  RunPoint resume_point;
+  if (opt.resume) {
+    std::string err;
+    if (!read_checkpoint(opt.out_dir, ck, err) || !from_json(ck.value("run", nlohmann::json()), resume_point, err)) {
+      log << "offdyn: error: --resume: " << err << '\n';
+      return 2;
+    }
+    if (ck.value("fingerprint", "") != model.fingerprint) {
+      log << "offdyn: error: --resume: the checkpoint in '" << opt.out_dir.string() << "' was written by another "
+          << "scene, case or set of options (scene '" << ck.value("scene", "") << "', case '" << ck.value("case", "")
+          << "'; fingerprint " << ck.value("fingerprint", "") << ", this run's " << model.fingerprint
+          << "): run it with the command that wrote it, plus --resume\n";
+      return 2;
+    }
+  }
   std::error_code ec;
   std::filesystem::create_directories(opt.out_dir, ec);
   if (ec) {
@@ -314,6 +381,15 @@ int run_model(const Model& model, const RunOptions& opt) {
   System sys(model);
   std::vector<double> y = sys.initial_state();
   double t = 0;
+  if (opt.resume) {
+    const RunPoint& p = resume_point;
+    if (p.y.size() != y.size() || p.history.size() != sys.history().size() || p.stage < 0 ||
+        std::size_t(p.stage) >= model.stages.size() || p.stage_starts.size() < std::size_t(p.stage) + p.begun) {
+      log << "offdyn: error: --resume: the checkpoint's state does not fit this model\n";
+      return 2;
+    }
+    y = p.y, t = p.t;
+  }
   const double t_last = model.stages.empty() ? 0 : [&] {
     double s = 0;
     for (const auto& st : model.stages) s += st.t_end;
@@ -321,9 +397,15 @@ int run_model(const Model& model, const RunOptions& opt) {
   }();
   Progress progress(opt.quiet, 0, t_last);
   RangeRecorder ranges(model);
-  ResultWriter writer(sys, opt.out_dir, progress, ranges, opt.csv, opt.observer);
+  const nlohmann::json written = ck.value("writer", nlohmann::json::object());
+  ResultWriter writer(sys, opt.out_dir, progress, ranges, opt.csv, opt.observer,
+                      opt.resume ? written.value("csv_bytes", 0LL) : -1);
   if (!writer.good()) {
     log << "offdyn: cannot write to '" << opt.out_dir.string() << "'\n";
+    return 2;
+  }
+  if (opt.resume && (!writer.restore(written) || !ranges.restore(ck.value("ranges", nlohmann::json())))) {
+    log << "offdyn: error: --resume: the checkpoint's results do not fit this run's columns and lines\n";
     return 2;
   }
   {  // the other formats: a build without their library says so (exit 2)
@@ -342,13 +424,31 @@ int run_model(const Model& model, const RunOptions& opt) {
     }
     writer.attach(std::move(h5), std::move(vtk));
   }
-  nlohmann::json stages = nlohmann::json::array();
+  nlohmann::json stages = opt.resume ? ck.value("stages", nlohmann::json::array()) : nlohmann::json::array();
   for (const auto& n : model.notes) log << "offdyn: " << n << '\n';
   int code = 0;
   std::string failure;
   double interrupted_at = 0;
   bool wall_limit = false;
   const auto wall0 = Clock::now();
+  const double wall_before = opt.resume ? ck.value("wall_seconds", 0.0) : 0.0;  // of the runs before
+  // Checkpoints: the run's point and everything the result files have taken in.
+  long checkpoints_written = 0;
+  std::string checkpoint_error;
+  RunCheckpoints checkpoints(model.checkpoint_every, [&](const RunPoint& p) {
+    const nlohmann::json doc = {{"version", kCheckpointVersion}, {"fingerprint", model.fingerprint},
+                                {"scene", opt.scene_file},       {"case", opt.case_name},
+                                {"run", to_json(p)},             {"writer", writer.state()},
+                                {"ranges", ranges.state()},      {"stages", stages},
+                                {"wall_seconds", wall_before + seconds_since(wall0)}};
+    std::string err;
+    if (write_checkpoint(opt.out_dir, doc, err)) {
+      ++checkpoints_written;
+    } else if (checkpoint_error.empty()) {  // said once; the run goes on (its results are not lost)
+      checkpoint_error = err;
+      log << "offdyn: warning: checkpoint not written: " << err << '\n';
+    }
+  });
   run_stages(model, sys, y, t, writer, [&](const Stage& st, const StageOutcome& o) {
     wall_limit = wall_limit || o.wall_limit;
     if (o.interrupted) {
@@ -413,7 +513,7 @@ int run_model(const Model& model, const RunOptions& opt) {
       dyn["redundant_rows"] = rows;
       dyn["redundant_joints"] = joints;
     }
-  }, opt.strict, opt.max_wall);
+  }, opt.strict, opt.max_wall, model.checkpoint_every > 0 ? &checkpoints : nullptr, opt.resume ? &resume_point : nullptr);
   const bool interrupted = code == kExitInterrupted;
   // Statics only: one row at the equilibrium (not where a stop left y: mid-step).
   if (writer.rows() == 0 && !interrupted) writer.sample(t, y.data());
@@ -434,7 +534,7 @@ int run_model(const Model& model, const RunOptions& opt) {
                             {"notes", model.notes},
                             {"stages", stages},
                             {"rows", writer.rows()},
-                            {"wall_seconds", seconds_since(wall0)},
+                            {"wall_seconds", wall_before + seconds_since(wall0)},
                             {"peak_memory_mb", peak_memory_mb()},
                             {"channels", writer.channel_summary()}};
   nlohmann::json units = nlohmann::json::object();  // by channel: plots and reports label with them
@@ -445,6 +545,11 @@ int run_model(const Model& model, const RunOptions& opt) {
   if (opt.csv && !ranges.empty()) files.push_back("ranges.csv");
   if (writer.hdf5()) files.push_back("results.h5");
   if (writer.vtk()) files.push_back("animation.pvd"), summary["vtk_frames"] = writer.vtk()->frames();
+  if (model.checkpoint_every > 0) {
+    summary["checkpoints"] = checkpoints_written;
+    if (!checkpoint_error.empty()) summary["checkpoint_error"] = checkpoint_error;
+  }
+  if (opt.resume) summary["resumed_from"] = resume_point.t;  // simulated time of the checkpoint
   summary["files"] = files;
   if (interrupted) {
     summary["interrupted_at"] = interrupted_at;  // simulated time of the last row written

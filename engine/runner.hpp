@@ -30,6 +30,7 @@ struct RunOptions {
   std::string scene_file;
   std::string case_name;
   double max_wall = 0;  // seconds of wall-clock time; 0 = no limit (run_stages)
+  bool resume = false;  // go on from the checkpoint in out_dir (engine/checkpoint.hpp)
   RowObserver* observer = nullptr;  // also sees the rows (not owned)
   std::ostream* log = nullptr;      // messages (notes, warnings, errors); null: stderr
 };

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "engine/checkpoint.hpp"
 #include "engine/integrator.hpp"
 #include "engine/model_builder.hpp"
 
@@ -64,6 +65,9 @@ const std::vector<ParamSpec>& top_level_specs() {
                          .u("m").len({2}),
                      param("sea_y", PType::Numbers, "[min, max] of the sea grid along y").u("m").len({2}),
                      param("sea_points", PType::Numbers, "grid points [along x, along y]").len({2}).def({41, 41})}),
+          param("checkpoint_every", PType::Number, "write a checkpoint (checkpoint.cbor in the run folder) every so "
+                "many simulated seconds, and where a stop ends the run, for `offdyn run --resume`; solvers rk4, "
+                "dopri5, generalized_alpha; timeseries.csv output only").u("s").gt(0),
           param("sums", PType::Object, "channel name -> the element channels it adds up, component by component "
                 "('*' matches any characters): {\"leg1.force\": [\"leg1_support.force\", \"leg1_lift.force\"]}")}),
       param("cases", PType::Object, "case name -> JSON merge patch (RFC 7386) of this scene"),
@@ -342,6 +346,7 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
     return compile_scene(resolved, reg, diag, base_dir);
   }
   auto model = std::make_unique<Model>();
+  model->fingerprint = fingerprint(scene.dump());  // a checkpoint resumes only the scene it was written for
   Parameters params;
   params.load(scene.contains("parameters") ? scene["parameters"] : json(), "/parameters", diag);
   ParamReader top(scene, "", top_level_specs(), params, diag, "the scene");
@@ -459,6 +464,16 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
   model->output_dt = out.has("dt") ? out.number("dt") : 0.01;
   model->divergence_limit = out.has("divergence_limit") ? out.number("divergence_limit") : 1e8;
   if (out.has("range_times")) model->range_times = out.numbers("range_times");
+  if (out.has("checkpoint_every")) {
+    model->checkpoint_every = out.number("checkpoint_every");
+    for (const auto& st : model->stages)  // a checkpoint that could not be resumed would be a lost result
+      if (st.solver && !st.solver->checkpoints())
+        out.error("checkpoint_every", "the solver of stage " + st.pointer + " (" + st.solver_type +
+                  ") cannot write checkpoints", st.solver_type, "rk4, dopri5 or generalized_alpha in every dynamic stage");
+    if (out.has("vtk"))
+      out.error("checkpoint_every", "a resumed run cannot continue a ParaView series yet", "output.vtk with checkpoint_every",
+                "one of them");
+  }
   if (out.has("vtk")) {
     const ParamReader v = out.sub("vtk");
     VtkSettings& vs = model->vtk;

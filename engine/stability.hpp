@@ -38,6 +38,9 @@ class StabilityWatch {
   void start(System& sys, double t, const double* y, double h);
   // Empty, or why the step h is no longer stable at (t, y).
   std::string check(System& sys, double t, const double* y, double h);
+  // What start() set, for checkpoints: a resumed run watches as the first did.
+  double allowed() const { return allowed_; }
+  void resume(double allowed) { allowed_ = allowed; }
 
  private:
   std::optional<StabilityLimit> fastest(System& sys, double t, const double* y);

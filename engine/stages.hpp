@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/checkpoint.hpp"
 #include "engine/integrator.hpp"
 #include "engine/model.hpp"
 #include "engine/system.hpp"
@@ -48,7 +49,15 @@ void clear_stop() noexcept;  // for tests, and for a program that runs again
 // of wall-clock time from the call), a run still going then stops after the
 // next output sample (or before the next stage) as a failure with
 // wall_limit set: the results so far are kept.
+//
+// Checkpoints (engine/checkpoint.hpp): with `checkpoints`, a dynamic stage
+// whose solver writes them saves the run's point every checkpoints->every()
+// simulated seconds and where a stop ends it, and every stage that ends
+// well saves the point where the next begins. With `resume` (a point saved
+// so, and y and t the state it holds), the run goes on from there: the
+// stages before it are not run again, their joint switches are.
 std::string run_stages(const Model& model, System& sys, std::vector<double>& y, double& t, OutputSink& sink,
-                       const StageDone& done = {}, bool strict = false, double max_wall = 0);
+                       const StageDone& done = {}, bool strict = false, double max_wall = 0,
+                       Checkpointer* checkpoints = nullptr, const RunPoint* resume = nullptr);
 
 }  // namespace offdyn

@@ -123,6 +123,11 @@ class System {
   void commit(double t, const double* y);
   void reset_history(double t, const double* y);
   bool has_history() const { return model_.history_size > 0; }
+  // As last committed, and set back to such values (a resumed run's checkpoint).
+  const std::vector<double>& history() const { return ws_.history; }
+  void set_history(const std::vector<double>& h) {
+    if (h.size() == ws_.history.size()) ws_.history = h;
+  }
   // The context the elements are evaluated in at time t: the kinematics of
   // the last evaluation, the gravity scale, the stage start and the history.
   EvalContext context(double t) const {

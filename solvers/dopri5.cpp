@@ -44,13 +44,21 @@ class Dopri5 : public Integrator {
     const auto times = output_times(t0, t_end, dt_out);
     std::size_t next = 1;
     const long rhs0 = sys.rhs_count();
-    sink.sample(t0, y.data());
     double t = t0;
     const double hmax = std::min(max_step_ > 0 ? max_step_ : INFINITY, t_end - t0);
-    sys.rhs(t, y.data(), k1_.data());
-    double h = h0_ > 0 ? h0_ : initial_step(sys, t, y, hmax);
-    double err_old = 1e-4;
+    double h = 0, err_old = 1e-4;
     bool last_rejected = false;
+    // A checkpoint, after an accepted step: {t, h, err_old, last_rejected,
+    // next output index, k1 (FSAL: f at the step's end, with the history
+    // variables it was evaluated with, so it is kept rather than recomputed)}.
+    if (const std::vector<double>* r = sink.resume_state()) {
+      t = (*r)[0], h = (*r)[1], err_old = (*r)[2], last_rejected = (*r)[3] != 0, next = std::size_t((*r)[4]);
+      std::copy(r->begin() + 5, r->end(), k1_.begin());
+    } else {
+      sink.sample(t0, y.data());
+      sys.rhs(t, y.data(), k1_.data());
+      h = h0_ > 0 ? h0_ : initial_step(sys, t, y, hmax);
+    }
     while (t < t_end && next < times.size()) {
       if (t + h > t_end) h = t_end - t;
       const double h_min = 16 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t));
@@ -113,11 +121,17 @@ class Dopri5 : public Integrator {
       err_old = e;
       last_rejected = false;
       h = std::min(h * fac, hmax);
+      if (sink.checkpoint_due(t)) {
+        ckpt_.assign({t, h, err_old, 0.0, double(next)});
+        ckpt_.insert(ckpt_.end(), k1_.begin(), k1_.end());
+        sink.checkpoint(t, y, ckpt_);
+      }
     }
     stats.rhs_evaluations = sys.rhs_count() - rhs0;
     return {true, t_end, {}};
   }
 
+  bool checkpoints() const override { return true; }
   std::string describe() const override {
     std::ostringstream s;
     s << "dopri5 rtol=" << rtol_ << " atol=" << atol_;
@@ -182,7 +196,7 @@ class Dopri5 : public Integrator {
   }
 
   double rtol_, atol_, max_step_, h0_;
-  std::vector<double> k1_, k2_, k3_, k4_, k5_, k6_, k7_, y1_, tmp_, r1_, r2_, r3_, r4_, r5_, yout_;
+  std::vector<double> k1_, k2_, k3_, k4_, k5_, k6_, k7_, y1_, tmp_, r1_, r2_, r3_, r4_, r5_, yout_, ckpt_;
 };
 
 }  // namespace

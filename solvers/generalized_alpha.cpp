@@ -65,6 +65,16 @@ class GeneralizedAlpha : public Integrator {
     // 1000 m line is ~1e-13 of 700 m; an absolute 1e-10 m could never be met).
     size_ = std::max(1.0, sys.position_scale(y.data()));
     const int nu = nu_, m = m_, n = nu + m;
+    const auto times = output_times(t0, t_end, dt_out);
+    x_.assign(n, 0), r_.assign(n, 0), rp_.assign(n, 0);
+    if (const std::vector<double>* r = sink.resume_state()) {
+      std::size_t j = resume(sys, y, *r, times, stats);
+      if (j == 0) return fail(sys, rhs0, stats, t0, "the checkpoint does not fit this model and solver");
+      for (++j; j < times.size(); ++j)
+        if (!interval(sys, y, times, j, sink, stats)) return fail(sys, rhs0, stats, fail_t_, failure_);
+      stats.rhs_evaluations = sys.rhs_count() - rhs0 + residuals_;
+      return {true, t_end, {}};
+    }
     // Consistent start: accelerations and multipliers of the index-1 problem.
     std::vector<double> yd(y.size());
     sys.rhs(t0, y.data(), yd.data());
@@ -75,31 +85,22 @@ class GeneralizedAlpha : public Integrator {
     // Rows dependent on the others (closed loops, two hinges on one axis)
     // make the matrix singular: they read lambda_k = 0, the others hold them.
     dropped_ = dependent_rows(sys, t0, y.data());
-    for (std::size_t c = 0, k = 0; c < sys.model().constraints.size(); ++c) {  // summary.json: per joint
-      const auto& con = *sys.model().constraints[c];
-      int n = 0;
-      for (int r = 0; r < con.rows(); ++r, ++k) n += dropped_[k];
-      if (n) stats.redundant_rows.emplace_back(con.name, n);
-    }
+    count_dropped(sys, stats);
     if (m) {
       const auto& l = sys.constraint_solver()->lambda();
       for (int k = 0; k < m; ++k) lam_[k] = dropped_[k] ? 0.0 : l[k];
     }
-    x_.assign(n, 0), r_.assign(n, 0), rp_.assign(n, 0);
-    const auto times = output_times(t0, t_end, dt_out);
     sink.sample(t0, y.data());
     h_factored_ = -1;
     hw_ = std::clamp(dt_, ctl_.min_step, max_step_);
     speed_ = 0, rejected_ = false;
-    for (std::size_t j = 1; j < times.size(); ++j) {
-      const bool ok = ctl_.adaptive ? adaptive_interval(sys, y, times[j - 1], times[j], stats)
-                                    : fixed_interval(sys, y, times[j - 1], times[j], stats);
-      if (!ok) return fail(sys, rhs0, stats, fail_t_, failure_);
-      sink.sample(times[j], y.data());
-    }
+    for (std::size_t j = 1; j < times.size(); ++j)
+      if (!interval(sys, y, times, j, sink, stats)) return fail(sys, rhs0, stats, fail_t_, failure_);
     stats.rhs_evaluations = sys.rhs_count() - rhs0 + residuals_;
     return {true, t_end, {}};
   }
+
+  bool checkpoints() const override { return true; }
 
   std::string describe() const override {
     std::ostringstream s;
@@ -110,6 +111,75 @@ class GeneralizedAlpha : public Integrator {
   }
 
  private:
+  // Output interval j: its steps, its sample, and a checkpoint when one is due.
+  bool interval(System& sys, std::vector<double>& y, const OutputTimes& times, std::size_t j, OutputSink& sink,
+                SolverStats& stats) {
+    const bool ok = ctl_.adaptive ? adaptive_interval(sys, y, times[j - 1], times[j], stats)
+                                  : fixed_interval(sys, y, times[j - 1], times[j], stats);
+    if (!ok) return false;
+    sink.sample(times[j], y.data());
+    if (sink.checkpoint_due(times[j])) sink.checkpoint(times[j], y, checkpoint(j));
+    return true;
+  }
+
+  void count_dropped(System& sys, SolverStats& stats) const {  // summary.json: redundant rows per joint
+    for (std::size_t c = 0, k = 0; c < sys.model().constraints.size(); ++c) {
+      const auto& con = *sys.model().constraints[c];
+      int n = 0;
+      for (int r = 0; r < con.rows(); ++r, ++k) n += dropped_[k];
+      if (n) stats.redundant_rows.emplace_back(con.name, n);
+    }
+  }
+
+  // The state carried from one output interval to the next, after the
+  // sample of interval j: the step controller's, the accelerations and
+  // multipliers, the rows left out, and the iteration matrix (reused over
+  // steps) with the matrix whose pivots it was refactored on
+  // (SparseLU::restore): a resumed run iterates with the same matrices and
+  // so gives the same numbers.
+  std::vector<double> checkpoint(std::size_t j) const {
+    const bool matrix = h_factored_ > 0;
+    const std::size_t nnz = std::size_t(A_.nonZeros());
+    std::vector<double> c = {double(j), hw_, speed_, double(rejected_), h_factored_, size_, double(factored_rows_),
+                             double(matrix), double(lu_.refactored()), double(nu_), double(m_), double(nnz)};
+    for (const auto* v : {&v_, &a_, &vd_, &lam_}) c.insert(c.end(), v->begin(), v->end());
+    for (char d : dropped_) c.push_back(d);
+    if (matrix) {
+      c.insert(c.end(), A_.valuePtr(), A_.valuePtr() + nnz);
+      c.insert(c.end(), lu_.pivots().begin(), lu_.pivots().end());
+    }
+    return c;
+  }
+  // Back to the state checkpoint(j) saved (y holds the bodies' state then);
+  // returns j, or 0 where the checkpoint does not fit the model.
+  std::size_t resume(System& sys, const std::vector<double>& y, const std::vector<double>& c, const OutputTimes& times,
+                     SolverStats& stats) {
+    const std::size_t nu = std::size_t(nu_), m = std::size_t(m_), nnz = std::size_t(A_.nonZeros());
+    if (c.size() < 12 || c[9] != nu_ || c[10] != m_ || c[11] != double(nnz)) return 0;
+    const bool matrix = c[7] != 0;
+    if (c.size() != 12 + 3 * nu + 2 * m + (matrix ? 2 * nnz : 0)) return 0;
+    const std::size_t j = std::size_t(c[0]);
+    if (j == 0 || j >= times.size()) return 0;
+    hw_ = c[1], speed_ = c[2], rejected_ = c[3] != 0, h_factored_ = c[4], size_ = c[5];
+    factored_rows_ = int(c[6]);
+    auto p = c.begin() + 12;
+    for (auto* v : {&v_, &a_, &vd_}) v->assign(p, p + nu), p += nu;
+    lam_.assign(p, p + m), p += m;
+    dropped_.assign(m, 0);
+    for (std::size_t k = 0; k < m; ++k) dropped_[k] = char(*p++ != 0);
+    count_dropped(sys, stats);
+    if (matrix) {
+      std::copy(p, p + nnz, A_.valuePtr());
+      const std::vector<double> pivots(p + nnz, p + 2 * nnz);
+      if (!lu_.restore(A_, pivots, c[8] != 0)) return 0;
+    } else {
+      h_factored_ = -1;
+    }
+    // The projection's mass inverse is refreshed at each accepted step.
+    if (sys.has_added_mass()) sys.refresh_mass_inverse(times[j], y.data());
+    return j;
+  }
+
   // Fixed step: the output interval in equal steps of at most dt.
   bool fixed_interval(System& sys, std::vector<double>& y, double t0, double t1, SolverStats& stats) {
     const double span = t1 - t0;

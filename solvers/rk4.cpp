@@ -25,14 +25,22 @@ class Rk4 : public Integrator {
     k1_.resize(n), k2_.resize(n), k3_.resize(n), k4_.resize(n), tmp_.resize(n);
     const auto times = output_times(t0, t_end, dt_out);
     const long rhs0 = sys.rhs_count();
-    sink.sample(t0, y.data());
     StabilityWatch watch(sys.model(), stability_bound());
     long since_watch = 0;
-    for (std::size_t j = 1; j < times.size(); ++j) {
+    // A checkpoint (after an output sample: rk4 keeps nothing between
+    // intervals but y) is {the output index, the stability watch's count and bound}.
+    std::size_t first = 1;
+    const std::vector<double>* resume = sink.resume_state();
+    if (resume) {
+      first = std::size_t((*resume)[0]) + 1, since_watch = long((*resume)[1]);
+    } else {
+      sink.sample(t0, y.data());
+    }
+    for (std::size_t j = first; j < times.size(); ++j) {
       const double span = times[j] - times[j - 1];
       const long steps = std::max(1L, long(std::ceil(span / dt_ - 1e-9)));
       const double h = span / steps;
-      if (j == 1) watch.start(sys, t0, y.data(), h);
+      if (j == first) resume ? watch.resume((*resume)[2]) : watch.start(sys, t0, y.data(), h);
       for (long s = 0; s < steps; ++s) {
         const double t = times[j - 1] + s * h;
         step(sys, t, h, y);
@@ -52,11 +60,13 @@ class Rk4 : public Integrator {
         sys.commit(t + h, y.data());  // the step is accepted: history variables move on
       }
       sink.sample(times[j], y.data());
+      if (sink.checkpoint_due(times[j])) sink.checkpoint(times[j], y, {double(j), double(since_watch), watch.allowed()});
     }
     stats.rhs_evaluations = sys.rhs_count() - rhs0;
     return {true, t_end, {}};
   }
 
+  bool checkpoints() const override { return true; }
   double fixed_step() const override { return dt_; }
   // RK4's stability region reaches 2.83 along the imaginary axis and 2.79 along
   // the negative real axis; 2.78 covers an oscillator with any damping ratio.
