@@ -378,6 +378,9 @@ int run_model(const Model& model, const RunOptions& opt) {
               << "': " << ec.message() << '\n';
     return 2;
   }
+  if (!opt.resume)  // files an earlier run left in the folder must not pass for this run's
+    for (const char* f : {"summary.json", "static.json", "ranges.csv", "results.h5", kCheckpointFile})
+      std::filesystem::remove(opt.out_dir / f, ec);
   System sys(model);
   std::vector<double> y = sys.initial_state();
   double t = 0;
