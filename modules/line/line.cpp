@@ -6,7 +6,10 @@
 // Each element carries a Morison cylinder (drag, inertia, added mass,
 // buoyancy of its wet part) and, with seabed_contact, seabed points at its
 // ends. Ends are free or joined (spherical, fixed) to a body, or the last
-// end is paid out through a guide (guide.hpp).
+// end is paid out through a guide (guide.hpp). With section.plasticity the
+// bending moment of each SDE comes from the pipe wall's fibres, elastic-plastic
+// with kinematic hardening (pipe_plasticity.hpp); their plastic strains are
+// the line's history variables.
 #include <cmath>
 #include <sstream>
 
@@ -52,12 +55,11 @@ class Line : public ForceElement {
   // T_eff + p_e A_e - p_i A_i (effective to true wall force), bending, the
   // thin-wall hoop stress (p_i D_i - p_e D_e) / (2 t) and torsion; the radial
   // stress is neglected.
-  double von_mises(double T_eff, double M, double Mt, double z) const {
+  double von_mises(double T_eff, double sb, double Mt, double z) const {
     const double pe = z < water_level ? rho_g * (water_level - z) : 0.0;
     const double pi = sec.contents_pressure_factor * pe;
     const double Ae = sec.outer_area(), Ai = 0.25 * M_PI * sec.inner_diameter * sec.inner_diameter;
     const double Tw = T_eff + pe * Ae - pi * Ai;
-    const double sb = M * sec.outer_radius / sec.second_moment;
     const double sh = (pi * sec.inner_diameter - pe * sec.diameter) / (2 * sec.wall);
     const double tau = std::abs(Mt) * sec.outer_radius / (2 * sec.second_moment);
     double worst = 0;
@@ -68,13 +70,47 @@ class Line : public ForceElement {
     return worst;
   }
 
+  // The plastic strains of SDE k's fibres as last committed (a virgin pipe
+  // where the context carries no history: drawing, a bare evaluation).
+  const double* committed(const EvalContext& ctx, int k) const {
+    return ctx.history ? ctx.history + history_offset + k * sec.plasticity.fibres() : zeros.data();
+  }
+  // The SDE's bending moment (on element j, element i's axes: y, z) and its
+  // derivative by theta: elastic -K theta, or the fibres' -m(theta / l).
+  void bending(const EvalContext& ctx, int k, const SdeMeasure& m, Vec3& M, Eigen::Matrix2d& dM, double& smax,
+               double* ep_new = nullptr) const {
+    if (!sec.plastic) {
+      for (int q = 1; q < 3; ++q) M[q] = -K[3 + q] * m.theta[q];
+      dM << -K[4], 0, 0, -K[5];
+      smax = 0;  // apply() takes it from the whole moment, the viscous part included
+      return;
+    }
+    Eigen::Vector2d ms;
+    sec.plasticity.evaluate(Eigen::Vector2d(m.theta.y(), m.theta.z()) / l, committed(ctx, k), ms, dM, ep_new, smax);
+    M.y() = -ms[0], M.z() = -ms[1];
+    dM /= -l;
+  }
+  // History: the plastic strain of every fibre of every SDE (none when elastic).
+  int history_size() const override { return sec.plastic ? sdes() * sec.plasticity.fibres() : 0; }
+  void init_history(const EvalContext&, double* h) const override { std::fill(h, h + history_size(), 0.0); }
+  void commit(const EvalContext& ctx, double* h) const override {
+    for (int k = 0; k < sdes(); ++k) {
+      const PointRef pa{elems[k], Vec3(0.5 * l, 0, 0)}, pb{elems[k + 1], Vec3(-0.5 * l, 0, 0)};
+      Vec3 M;
+      Eigen::Matrix2d dM;
+      double smax;
+      bending(ctx, k, sde_measure(ctx, pa, pb, Quat::Identity()), M, dM, smax, h + k * sec.plasticity.fibres());
+    }
+  }
+
   void apply(const EvalContext& ctx, Loads& loads, double* out) const override {
     const int n = sdes();
     double* tension = out;
-    double* bending = out + n;
+    double* bending_out = out + n;
     double* curvature = out + 2 * n;
     double* torque = out + 3 * n;
     double* vm = out + 4 * n;
+    double* kappa_p = out + 5 * n;  // with plasticity only
     double td_s = -1;
     Vec3 td_x = Vec3::Zero();
     const int g = in_guide(ctx.t);
@@ -84,22 +120,29 @@ class Line : public ForceElement {
       const PointRef pa{i, Vec3(0.5 * l, 0, 0)}, pb{j, Vec3(-0.5 * l, 0, 0)};
       const SdeMeasure m = sde_measure(ctx, pa, pb, Quat::Identity());  // unstressed when straight
       Vec3 F, M;  // on element j, element i's axes
+      Eigen::Matrix2d dM;
+      double smax;
+      bending(ctx, k, m, M, dM, smax);
+      if (sec.plastic)  // kappa - m / EI: what stays when the joint unloads elastically
+        kappa_p[k] = std::hypot(m.theta.y() / l + M.y() / sec.EIy, m.theta.z() / l + M.z() / sec.EIz);
+      M.x() = -K[3] * m.theta.x();
       for (int q = 0; q < 3; ++q) {
         F[q] = -K[q] * m.d[q] - C[q] * m.ddot[q];
-        M[q] = -K[3 + q] * m.theta[q] - C[3 + q] * m.wrel[q];
+        M[q] -= C[3 + q] * m.wrel[q];
       }
       Vec3 Fw, Mw;
       apply_sde(ctx, loads, pa, pb, m, F, M, Fw, Mw);
       if (k == g - 1) guide_force = Fw;
       tension[k] = -F.x();
-      bending[k] = std::hypot(M.y(), M.z());
+      bending_out[k] = std::hypot(M.y(), M.z());
       curvature[k] = std::hypot(m.theta.y(), m.theta.z()) / l;
       torque[k] = -M.x();
       const Vec3 node = 0.5 * (m.x1 + m.x2);
-      vm[k] = sec.pipe ? von_mises(tension[k], bending[k], torque[k], node.z()) : 0.0;
+      const double sb = sec.plastic ? smax : bending_out[k] * sec.outer_radius / sec.second_moment;
+      vm[k] = sec.pipe ? von_mises(tension[k], sb, torque[k], node.z()) : 0.0;
       if (seabed && node.z() <= z_bed) td_s = (k + 1) * l, td_x = node;
     }
-    double* rest = out + 5 * n;
+    double* rest = out + (sec.plastic ? 6 : 5) * n;
     // Pay-out: chi, elements outside the guide, and the load of the outboard
     // pipe on the element in the guide (the SDE just outside S).
     rest[4] = stored ? payout.at(ctx.t).value : 0.0;
@@ -119,8 +162,11 @@ class Line : public ForceElement {
     for (int q = 0; q < 3; ++q) rest[1 + q] = td_x[q];
   }
 
-  // Exact: every SDE's law is linear in its measure (sde_jacobian). The
-  // line's other loads are separate elements (Morison, seabed).
+  // Exact: every SDE's law is linear in its measure (sde_jacobian), but
+  // for plastic bending, whose rows take the fibres' consistent tangent (the
+  // derivative of the return mapping from the committed state, so Newton
+  // converges quadratically on a yielding pipe). The line's other loads are
+  // separate elements (Morison, seabed).
   bool has_jacobian() const override { return true; }
   void jacobian(const EvalContext& ctx, JacobianSink& sink) const override {
     Mat6 Kx = Mat6::Zero(), Cv = Mat6::Zero();
@@ -129,26 +175,39 @@ class Line : public ForceElement {
       const PointRef pa{elems[k], Vec3(0.5 * l, 0, 0)}, pb{elems[k + 1], Vec3(-0.5 * l, 0, 0)};
       const SdeMeasure m = sde_measure(ctx, pa, pb, Quat::Identity());
       Vec3 F, M;
+      Eigen::Matrix2d dM;
+      double smax;
+      bending(ctx, k, m, M, dM, smax);
+      Kx.block<2, 2>(4, 4) = dM;
+      M.x() = -K[3] * m.theta.x();
       for (int q = 0; q < 3; ++q) {
         F[q] = -K[q] * m.d[q] - C[q] * m.ddot[q];
-        M[q] = -K[3 + q] * m.theta[q] - C[3 + q] * m.wrel[q];
+        M[q] -= C[3 + q] * m.wrel[q];
       }
       sde_jacobian(ctx, pa, pb, m, F, M, Kx, Cv, sink);
     }
   }
+  bool documenting = false;  // channels(): every channel a line may have (the type's reference)
+  std::vector<double> zeros;  // committed plastic strains of a virgin SDE
   std::vector<ChannelSpec> channels() const override {
     const int n = std::max(sdes(), 0);
-    return {{"tension", n, "N", "effective tension at each element joint (arc length (k+1) l)", true},
+    std::vector<ChannelSpec> c = {{"tension", n, "N", "effective tension at each element joint (arc length (k+1) l)", true},
             {"bending_moment", n, "N m", "bending moment magnitude at each joint", true},
             {"curvature", n, "1/m", "curvature at each joint", true},
             {"torque", n, "N m", "torsional moment at each joint", true},
-            {"von_mises", n, "Pa", "HMH stress at the outer fibre: wall tension, bending, hoop stress of the pressures, torsion (pipe sections; else 0)", true},
+            {"von_mises", n, "Pa", "HMH stress at the outer fibre: wall tension, bending, hoop stress of the pressures, torsion (pipe sections; else 0); "
+             "with plasticity the bending stress is the largest fibre stress", true}};
+    if (sec.plastic || documenting)
+      c.push_back({"plastic_curvature", n, "1/m", "with section.plasticity: plastic curvature |kappa - m / EI| at each joint "
+                   "(the curvature left after elastic unloading)", true});
+    c.insert(c.end(), {
             {"touchdown_arc_length", 1, "m", "arc length from the first end of the seabed contact nearest the last end (-1: none)"},
             {"touchdown_position", 3, "m", "position of that point"},
             {"paid_out", 1, "m", "pay-out through the guide: paid-out length chi (0 without a guide)"},
             {"elements_out", 1, "", "elements outside the guide (all N without a guide)"},
             {"guide_force", 3, "N", "force of the outboard line on the element in the guide at S, world (0 without a guide)"},
-            {"guide_tension", 1, "N", "effective tension at S, just outside the guide (0 without a guide)"}};
+            {"guide_tension", 1, "N", "effective tension at S, just outside the guide (0 without a guide)"}});
+    return c;
   }
   std::vector<int> bodies() const override { return elems; }
   // Each rigid element is one segment of the axis, from its first end to its last.
@@ -180,8 +239,8 @@ class Line : public ForceElement {
       d.points.push_back(0.5 * (ctx.position({elems[k], Vec3(0.5 * l, 0, 0)}) +
                                 ctx.position({elems[k + 1], Vec3(-0.5 * l, 0, 0)})));
     d.points.push_back(ctx.position({elems.back(), Vec3(0.5 * l, 0, 0)}));
-    const char* names[] = {"tension", "bending_moment", "curvature", "torque", "von_mises"};
-    for (int q = 0; q < 5; ++q) {
+    const char* names[] = {"tension", "bending_moment", "curvature", "torque", "von_mises", "plastic_curvature"};
+    for (int q = 0; q < (sec.plastic ? 6 : 5); ++q) {
       std::vector<double> v(n + 2, NAN);
       for (int k = 0; k < n; ++k) v[k + 1] = out[q * n + k];
       if (n > 0) v.front() = v[1], v.back() = v[n];
@@ -437,6 +496,7 @@ void build(const ParamReader& r, ModelBuilder& b) {
   line->pointer = r.pointer();
   line->l = l;
   line->sec = sec;
+  line->zeros.assign(sec.plastic ? sec.plasticity.fibres() : 0, 0.0);
   line->outboard = N;
   line->stored = guide.stored;
   line->payout = guide.payout;
@@ -570,7 +630,9 @@ void register_line(Registry& reg) {
           param("pretension", PType::Number, "tension T0 the stored pipe carries (its elements are spaced l (1 + T0/EA)), "
                 "so that the SDE behind S takes it over when an element lets go; e.g. the static tension at S")
               .u("N").ge(0).def(0.0)})};
-  t.outputs = Line().channels();
+  Line doc;
+  doc.documenting = true;
+  t.outputs = doc.channels();
   t.build = build;
   reg.add(std::move(t));
 }

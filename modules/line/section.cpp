@@ -18,7 +18,14 @@ const std::vector<ParamSpec>& section_params() {
       param("diameter", PType::Number, "direct: hydrodynamic and buoyancy diameter").u("m").gt(0),
       param("EA", PType::Number, "direct: axial stiffness").u("N").gt(0),
       param("EI", PType::Any, "direct: bending stiffness, a number or [EI_y, EI_z]").u("N m^2"),
-      param("GJ", PType::Number, "direct: torsional stiffness; default EI / 1.3").u("N m^2").gt(0)};
+      param("GJ", PType::Number, "direct: torsional stiffness; default EI / 1.3").u("N m^2").gt(0),
+      param("plasticity", PType::Object, "pipe: elastic-plastic bending with linear kinematic hardening, integrated "
+            "over the wall's fibres (axial force, shear and torsion stay elastic)").with({
+          param("yield_stress", PType::Number, "yield stress sigma_y of the wall").u("Pa").gt(0).req(),
+          param("hardening_modulus", PType::Number, "tangent modulus Et after yield (0: perfectly plastic); below E")
+              .u("Pa").ge(0).def(0.0),
+          param("fibres", PType::Integer, "fibres around the circumference (a multiple of 4)").ge(8).le(512).def(32),
+          param("layers", PType::Integer, "Gauss-Lobatto radii through the wall").ge(3).le(5).def(3)})};
   return p;
 }
 
@@ -66,7 +73,23 @@ LineSection read_section(const ParamReader& s) {
     c.inner_diameter = Di;
     c.wall = t;
     c.contents_pressure_factor = s.number("contents_pressure_factor");
+    if (s.has("plasticity")) {
+      const ParamReader p = s.sub("plasticity");
+      const double sy = p.number("yield_stress"), Et = p.number("hardening_modulus");
+      const int nf = p.integer("fibres");
+      if (!(Et < E)) p.error("hardening_modulus", "the hardening modulus must be below Young's modulus", std::to_string(Et),
+                             "0 <= Et < E");
+      if (nf % 4) p.error("fibres", "the fibres must be a multiple of 4 (the extreme fibres of bending about y and z)",
+                          std::to_string(nf), "8, 12, 16, ...");
+      if (Et < E && nf % 4 == 0 && sy > 0) {
+        c.plastic = true;
+        c.plasticity.setup(D, t, E, sy, Et, nf, p.integer("layers"));
+      }
+    }
   } else {
+    if (s.has("plasticity"))
+      s.error("plasticity", "plastic bending needs the pipe's geometry (its wall's fibres)", "direct properties",
+              "outer_diameter, wall_thickness, youngs_modulus, density");
     if (!need({"mass_per_length", "diameter", "EA"})) return c;
     c.mass_per_length = s.number("mass_per_length");
     c.diameter = s.number("diameter");

@@ -2,6 +2,7 @@
 // directly as line properties (mass per length, diameter, EA, EI, GJ).
 #pragma once
 #include "engine/params.hpp"
+#include "modules/line/pipe_plasticity.hpp"
 
 namespace offdyn {
 
@@ -14,6 +15,8 @@ struct LineSection {
   double steel_area = 0, second_moment = 0, outer_radius = 0, yield_stress = 0;
   double inner_diameter = 0, wall = 0;
   double contents_pressure_factor = 0;  // inner pressure / outer water pressure (1: the seed's filled pipe)
+  bool plastic = false;         // section.plasticity given: bending follows the fibres (pipe_plasticity.hpp)
+  PipePlasticity plasticity;
 
   double outer_area() const { return 0.25 * M_PI * diameter * diameter; }
 };
