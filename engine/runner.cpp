@@ -22,6 +22,8 @@
 #include "engine/hdf5_results.hpp"
 #include "engine/vtk_series.hpp"
 #include "engine/integrator.hpp"
+#include "engine/planar.hpp"
+#include "engine/redundant_rows.hpp"
 #include "engine/stability.hpp"
 #include "engine/system.hpp"
 
@@ -314,6 +316,7 @@ int run_model(const Model& model, const RunOptions& opt) {
   System sys(model);
   std::vector<double> y = sys.initial_state();
   double t = 0;
+  const FreedomCount freedoms = count_freedoms(sys, t, y.data());  // at the start, before any stage switches a joint
   const double t_last = model.stages.empty() ? 0 : [&] {
     double s = 0;
     for (const auto& st : model.stages) s += st.t_end;
@@ -440,6 +443,15 @@ int run_model(const Model& model, const RunOptions& opt) {
   nlohmann::json units = nlohmann::json::object();  // by channel: plots and reports label with them
   for (const auto& c : model.channels) units[c.name] = c.unit;
   summary["units"] = units;
+  nlohmann::json dof = {{"velocity_coordinates", freedoms.coordinates},
+                        {"constraint_rows", freedoms.rows},
+                        {"independent_rows", freedoms.independent_rows},
+                        {"degrees_of_freedom", freedoms.dof()}};
+  if (const Vec3 n = planar_normal(model); !n.isZero()) {
+    dof["planar_normal"] = {n.x(), n.y(), n.z()};
+    dof["planar_rows"] = freedoms.planar_rows;
+  }
+  summary["model"] = dof;
   nlohmann::json files = nlohmann::json::array();  // what the run wrote besides summary.json (static.json aside)
   if (opt.csv) files.push_back("timeseries.csv");
   if (opt.csv && !ranges.empty()) files.push_back("ranges.csv");

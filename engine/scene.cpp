@@ -6,6 +6,7 @@
 
 #include "engine/integrator.hpp"
 #include "engine/model_builder.hpp"
+#include "engine/planar.hpp"
 
 namespace offdyn {
 namespace {
@@ -40,6 +41,8 @@ const std::vector<ParamSpec>& top_level_specs() {
       param("description", PType::String, "free text"),
       param("parameters", PType::Any, "named numbers and \"=expressions\" usable anywhere a number goes"),
       param("plugins", PType::StringList, "shared libraries with element types (loaded only with --allow-plugins)"),
+      param("planar", PType::Vec3, "a planar model: the plane's normal (through the origin); every dynamic body "
+            "is held in the plane, its out-of-plane freedoms removed by exact constraints (default: none, 3-D)"),
       param("gravity", PType::Vec3, "gravitational acceleration, world axes").u("m/s^2").def({0, 0, -9.81}),
       param("environment", PType::Object, "water, current, waves, seabed and wind (see the environment reference)"),
       param("probes", PType::Any, "array of sea probes {\"name\", \"at\"}: elevation, velocity, acceleration, pressure"),
@@ -387,6 +390,9 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
       }
     }
   }
+
+  // After every body (those of assemblies too): the plane holds them all.
+  if (top.has("planar")) add_planar_constraints(*model, top.vec3("planar"), "/planar", diag);
 
   // Analysis stages; without any, one dynamic stage with the defaults.
   const bool listed = top.has("analysis") && top.raw("analysis").is_array();

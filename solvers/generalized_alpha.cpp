@@ -27,7 +27,7 @@
 #include "engine/integrator.hpp"
 #include "engine/system.hpp"
 #include "solvers/newton_pattern.hpp"
-#include "solvers/redundant_rows.hpp"
+#include "engine/redundant_rows.hpp"
 #include "solvers/solvers.hpp"
 #include "solvers/sparse_lu.hpp"
 

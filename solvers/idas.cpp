@@ -15,7 +15,7 @@
 // so neither drifts (both are held at the Newton tolerance every step).
 // lambda and mu are algebraic (IDASetId) and excluded from the error test
 // (IDASetSuppressAlg) and from the Newton test (weights_cb). Redundant
-// joint rows are taken out at the start (solvers/redundant_rows.cpp).
+// joint rows are taken out at the start (engine/redundant_rows.cpp).
 //
 // Consistent start: q and u are projected onto Phi = 0 and G u + rate = 0
 // (mass-weighted, like System::project), then IDACalcIC(IDA_YA_YDP_INIT)

@@ -8,7 +8,7 @@
 #include <set>
 
 #include "engine/jacobian.hpp"
-#include "solvers/redundant_rows.hpp"
+#include "engine/redundant_rows.hpp"
 
 namespace offdyn::ggl {
 namespace {

@@ -55,6 +55,9 @@ class StaticNewton : public StaticSolver {
   std::string describe() const override;
  private:
   static void zero_velocities(const Model& m, std::vector<double>& y);
+  // Rows taken out as redundant at the stage's start (planar models only): lambda_k = 0.
+  std::vector<char> dropped_;
+  bool dropped(int k) const { return k < int(dropped_.size()) && dropped_[k]; }
   // r = [f - G^T lambda; Phi]
   void residual(System& sys, const std::vector<double>& y, double t, const Eigen::VectorXd& lambda, Eigen::VectorXd& r);
   // the total weight (with the current gravity scale), at least 1 N

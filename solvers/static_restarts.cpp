@@ -27,7 +27,7 @@ StiffnessReport StaticNewton::analyse(System& sys, const std::vector<double>& y,
   in.A = &P.A;
   in.nu = P.nu, in.nc = P.m;
   if (ConstraintSolver* cs = sys.constraint_solver())
-    for (int k = 0; k < P.m; ++k) in.row_enabled.push_back(cs->row_enabled(k));
+    for (int k = 0; k < P.m; ++k) in.row_enabled.push_back(cs->row_enabled(k) && !dropped(k));
   in.mass_diag = mass_diag_;
   in.regularisation = kMuMin;
   in.residual = &r;

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "engine/planar.hpp"
+#include "engine/redundant_rows.hpp"
 #include "solvers/solvers.hpp"
 #include "solvers/static_newton.hpp"
 
@@ -27,6 +29,11 @@ StaticResult StaticNewton::solve(System& sys, std::vector<double>& y, double& t)
   lu_ = std::make_unique<SparseLU>();
   fd_pattern_.reset(), fd_lu_.reset();
   const double t0 = t;
+  // A planar model's plane (engine/planar.hpp) duplicates its joints'
+  // out-of-plane rows: those rows read lambda_k = 0 and the plane holds
+  // them, as in generalized_alpha and idas (the matrix is singular with them).
+  dropped_.assign(sys.constraint_solver() ? sys.constraint_solver()->rows() : 0, 0);
+  if (!planar_normal(m).isZero()) dropped_ = dependent_rows(sys, t0, y.data());
   // Parts that nothing holds against their load at the start (a body on a
   // frictionless slope: statics has no friction), found before Newton
   // runs. Not an error yet: a slack rope holds nothing at the start and
@@ -134,7 +141,7 @@ void StaticNewton::residual(System& sys, const std::vector<double>& y, double t,
     gt_.resize(nu);
     cs->transpose_times(lambda.data(), gt_.data());
     for (int i = 0; i < nu; ++i) r[i] -= gt_[i];
-    for (int k = 0; k < cs->rows(); ++k) r[nu + k] = cs->row_data()[k].phi;
+    for (int k = 0; k < cs->rows(); ++k) r[nu + k] = dropped(k) ? lambda[k] : cs->row_data()[k].phi;
   }
 }
 
@@ -307,7 +314,7 @@ void StaticNewton::assemble(System& sys, const std::vector<double>& y, double t,
     cs->transpose_times(unit.data(), gt_.data());
     unit[k] = 0;
     const int col = nu + k;
-    for (std::size_t j = 0; j < P.col_rows[col].size(); ++j) A[P.index[col][j]] = -gt_[P.col_rows[col][j]];
+    for (std::size_t j = 0; j < P.col_rows[col].size(); ++j) A[P.index[col][j]] = dropped(k) ? 0.0 : -gt_[P.col_rows[col][j]];
   }
   for (int i = 0; i < nu; ++i) A[P.diag[i]] -= std::max(mu, kMuMin) * mass_diag_[i];
 }
@@ -331,7 +338,7 @@ Eigen::VectorXd StaticNewton::step(System& sys, const std::vector<double>& y, do
       if (col >= nu) A[p] *= S;                     // unknown dlambda / S
     }
   for (int k = 0; k < nc; ++k)  // a switched-off row reads dlambda_k = 0
-    if (!cs->row_enabled(k)) A[P.diag[nu + k]] = S;
+    if (!cs->row_enabled(k) || dropped(k)) A[P.diag[nu + k]] = S;
   Eigen::VectorXd rs = r;
   rs.tail(nc) *= S;
   Eigen::VectorXd dx = -rs;

@@ -1,7 +1,8 @@
-#include "solvers/redundant_rows.hpp"
+#include "engine/redundant_rows.hpp"
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseQR>
+#include <algorithm>
 #include <cmath>
 
 namespace offdyn {
@@ -50,6 +51,18 @@ std::vector<char> dependent_rows(System& sys, double t, const double* y) {
   const auto& perm = qr.colsPermutation().indices();
   for (int j = int(qr.rank()); j < m; ++j) out[perm[j]] = 1;
   return out;
+}
+
+FreedomCount count_freedoms(System& sys, double t, const double* y) {
+  FreedomCount c;
+  c.coordinates = sys.velocity_size();
+  const ConstraintSolver* cs = sys.constraint_solver();
+  c.rows = cs ? cs->rows() : 0;
+  const std::vector<char> dep = dependent_rows(sys, t, y);
+  c.independent_rows = c.rows - int(std::count(dep.begin(), dep.end(), 1));
+  for (const auto& con : sys.model().constraints)
+    if (con->type == "planar") c.planar_rows += con->rows();
+  return c;
 }
 
 }  // namespace offdyn
