@@ -97,7 +97,11 @@ StaticResult StaticNewton::solve(System& sys, std::vector<double>& y, double& t)
     sys.commit(ts, y.data());  // the load step converged: history variables move on
   }
   sys.set_gravity_scale(1.0);
+  const std::vector<double> y_checked = y;
   check_stability(sys, y, t0 + time, res);
+  // A restart that left an unstable equilibrium for a stable one converged
+  // there from the last commit: the history moves on to it.
+  if (y != y_checked && res.ok) sys.commit(t0 + time, y.data());
   if (unheld_at_start.body >= 0 && unheld_at_start.load > tolerance * std::max(res.force_scale, 1.0)) {
     const double moved = moved_by(m.bodies[unheld_at_start.body], y0, y);
     char buf[160];

@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 
 #include "engine/redundant_rows.hpp"
 #include "engine/system.hpp"
@@ -16,6 +18,7 @@
 
 namespace offdyn {
 namespace {
+
 
 // The bob of test_util's pendulum (m = 1 kg, I = 0.01 kg m^2, L = 2 m) on
 // a ball joint, released at 60 degrees in the x-z plane, under gravity with
@@ -52,6 +55,8 @@ TEST(Planar, BallPendulumSwingsInThePlaneWithTheInPlanePeriod) {
     EXPECT_LT(y_max, 1e-9) << kSolvers[s];
     const auto& end = r.rec.y.back();
     EXPECT_NEAR((Vec3(end[0], end[1], end[2]) - x0).norm(), 0, tol[s] * L) << kSolvers[s];
+    std::printf("[planar] ball pendulum, %s: after one period %.3g m from the start, |y| at most %.3g m\n", kSolvers[s],
+                (Vec3(end[0], end[1], end[2]) - x0).norm(), y_max);
   }
   // Without the plane the tilted gravity swings it out (the test can fail).
   auto free = test::compile_ok(ball_pendulum(kSolvers[0], 1.0, false));
@@ -90,7 +95,7 @@ TEST(Planar, DoublePendulumOnBallJointsFollowsTheHingedOne) {
       for (int b = 0; b < 2; ++b)
         for (int i = 0; i < 3; ++i) worst = std::max(worst, std::abs(p.rec.y[k][13 * b + i] - h.rec.y[k][13 * b + i]));
     EXPECT_LT(worst, tol[s]) << kSolvers[s];
-    RecordProperty(std::string("worst_") + std::to_string(s), std::to_string(worst));
+    std::printf("[planar] double pendulum, %s: worst position difference %.3g m\n", kSolvers[s], worst);
     // It moved: the second rod swings by decimetres.
     EXPECT_GT(std::abs(p.rec.y.back()[13] - p.rec.y.front()[13]), 0.05);
   }
@@ -109,7 +114,24 @@ TEST(Planar, DegreesOfFreedomAreCounted) {
     EXPECT_EQ(c.rows, planar ? 12 : 10);
     EXPECT_EQ(c.planar_rows, planar ? 6 : 0);
     EXPECT_EQ(c.dof(), 2) << planar;
+    if (!planar) continue;
+    // The rows taken out are the joints' along y (rows 1 and 4), never the
+    // plane's: the plane must hold whichever joint a stage releases.
+    const std::vector<char> dep = dependent_rows(sys, 0, y.data());
+    EXPECT_EQ(dep, std::vector<char>({0, 1, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0}));
   }
+}
+
+// `offdyn run` reports the freedoms in summary.json.
+TEST(Planar, SummaryGivesTheDegreesOfFreedom) {
+  const std::string dir = testing::TempDir() + "/planar_cli";
+  std::ofstream(dir + ".json") << double_pendulum(R"({ "type": "rk4", "dt": 1e-3 })", true);
+  const test::CliRun r = test::run_offdyn_cli("run " + dir + ".json -q --t-end 0.1 --out " + dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string s = test::read_text(dir + "/summary.json");
+  for (const char* key : {"\"degrees_of_freedom\": 2", "\"planar_rows\": 6", "\"velocity_coordinates\": 12",
+                          "\"independent_rows\": 10", "\"planar_normal\""})
+    EXPECT_NE(s.find(key), std::string::npos) << key;
 }
 
 // A line slung between two ball joints under gravity tilted out of the plane

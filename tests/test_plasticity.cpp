@@ -10,7 +10,10 @@
 // stages give the law's moment along a load-unload-reverse path.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 
 #include "engine/system.hpp"
 #include "modules/line/pipe_plasticity.hpp"
@@ -19,11 +22,6 @@
 namespace offdyn {
 namespace {
 
-std::string g3(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", x);
-  return b;
-}
 
 // The 4-inch pipe of the seed's reel-lay model (Table 9.7 is garbled: a
 // typical X65 line pipe). Radii R, r; kappa_y = sigma_y / (E R).
@@ -98,7 +96,7 @@ TEST(PipeFibres, MonotonicBendingReachesThePlasticMoment) {
   const double q = M_PI / 32 / std::tan(M_PI / 32);
   EXPECT_NEAR(p.m, q * Mp, 1e-10 * Mp);
   EXPECT_NEAR(p.tangent, 0, 1e-12 * E * I);
-  RecordProperty("moment_over_Mp", g3(p.m / Mp));
+  std::printf("[plasticity] monotonic to 20 kappa_y: M / M_p %.6f\n", p.m / Mp);
 }
 
 // The quadrature converges: M(2 kappa_y) (the plastic front inside the
@@ -117,7 +115,7 @@ TEST(PipeFibres, TheMomentConvergesWithTheFibres) {
     EXPECT_LT(err, last) << nf;
     last = err;
     if (nf == 32) EXPECT_LT(err, 2e-3);
-    RecordProperty("error_nf" + std::to_string(nf), g3(err));
+    std::printf("[plasticity] M(2 kappa_y) error at %d x 3 fibres: %.3g\n", nf, err);
   }
   // Through the wall, 3 Lobatto radii are within 1e-3 of 5.
   EXPECT_NEAR(at(128, 3), at(128, 5), 1e-3 * ref);
@@ -150,7 +148,7 @@ TEST(PipeFibres, FullReversalReachesMinusThePlasticMoment) {
   p.to(20 * ky);
   p.to(-20 * ky, 800);
   EXPECT_NEAR(p.m, -Mp, 0.01 * Mp);
-  RecordProperty("reversed_over_Mp", g3(p.m / Mp));
+  std::printf("[plasticity] reversed to -20 kappa_y: M / M_p %.6f\n", p.m / Mp);
 }
 
 // Linear kinematic hardening: a plastic fibre carries Et eps + (1 - Et/E)
@@ -288,7 +286,7 @@ TEST(PlasticLine, EverySolverFollowsTheSectionLaw) {
       double worst = 0;
       for (std::size_t k = 0; k < b.t.size(); ++k) worst = std::max(worst, std::abs(b.torque[k] - ref[k]));
       EXPECT_LT(worst, 1e-5 * Mp) << "run " << r << " Et " << Et;
-      RecordProperty("worst_run" + std::to_string(r) + (Et > 0 ? "_hard" : ""), g3(worst / Mp));
+      std::printf("[plasticity] scene run %d Et %g: worst moment error %.3g M_p\n", int(r), Et, worst / Mp);
       // Back at theta = 0 after a full cycle the pipe keeps a plastic curvature.
       EXPECT_GT(b.kp.back(), ky) << r;
     }
@@ -301,6 +299,36 @@ TEST(PlasticLine, EverySolverFollowsTheSectionLaw) {
     EXPECT_NEAR(runs[0].torque[4], (1 - Et / E) * q * Mp + Et * I * 10 * ky, 1e-6 * Mp);
     EXPECT_NEAR(runs[3].torque[4], (1 - Et / E) * q * Mp + Et * I * 10 * ky, 1e-6 * Mp);
   }
+}
+
+// `offdyn run`: the plastic curvature goes into ranges.csv (a column per
+// quantity, a row per joint and snapshot); the driven model has no freedom.
+TEST(PlasticLine, PlasticCurvatureIsInTheRangesFile) {
+  const std::string dir = testing::TempDir() + "/plastic_cli";
+  const std::string scene = dir + ".json";
+  std::ofstream(scene) << bend_scene(R"({ "type": "dynamic", "t_end": 2, "solver": { "type": "generalized_alpha", "dt": 0.01 } })", 10, 0);
+  const test::CliRun r = test::run_offdyn_cli("run " + scene + " -q --out " + dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const test::CsvTable ranges = test::read_csv(dir + "/ranges.csv");
+  ASSERT_TRUE(ranges.col.count("plastic_curvature")) << test::read_text(dir + "/ranges.csv").substr(0, 200);
+  // The end snapshot (t = 2 s, theta back at 0): the law's 1.349 kappa_y
+  // (the table above at t = 2 s); the envelope's max 8.64 kappa_y (t = 1 s).
+  const auto& header = ranges.header;
+  const std::size_t kind = std::find(header.begin(), header.end(), "kind") - header.begin();
+  const std::size_t col = std::find(header.begin(), header.end(), "plastic_curvature") - header.begin();
+  int seen = 0;
+  for (const auto& row : ranges.cells) {
+    if (row[kind] == "end") {
+      EXPECT_NEAR(std::stod(row[col]) / ky, 1.349, 1e-3);
+      ++seen;
+    } else if (row[kind] == "max") {
+      EXPECT_NEAR(std::stod(row[col]) / ky, 8.6416, 1e-3);
+      ++seen;
+    }
+  }
+  EXPECT_EQ(seen, 2);
+  const std::string summary = test::read_text(dir + "/summary.json");
+  EXPECT_NE(summary.find("\"degrees_of_freedom\": 0"), std::string::npos) << summary.substr(0, 400);
 }
 
 // ---------------------------------------------------------------------------
