@@ -212,6 +212,19 @@ TEST(Jacobians, LineSdes) {
       "damping": { "ratio": 0.05 } } ] })", 0.05, 0.3);
 }
 
+// The same with plastic bending (section.plasticity): the joints turned by
+// up to 0.3 rad over 1.2 m elements bend the 4-inch pipe to ~6 kappa_y, so
+// most fibres yield in the trial state from the (virgin) committed one; the
+// bending rows must be the fibres' consistent tangent (Et here).
+TEST(Jacobians, LinePlasticSdes) {
+  check_scene("plastic line SDEs", R"({ "gravity": [0, 0, -9.81],
+    "assemblies": [ { "name": "pipe", "type": "line", "elements": 5, "path": [[0, 0, 0], [3, 1, -1], [5, 2, -3]],
+      "buoyancy": false,
+      "section": { "outer_diameter": 0.1143, "wall_thickness": 0.0079, "youngs_modulus": 2.07e11, "density": 7850,
+                   "plasticity": { "yield_stress": 4.5e8, "hardening_modulus": 2e9 } },
+      "damping": { "ratio": 0.05 } } ] })", 0.05, 0.3);
+}
+
 namespace {
 // A rigid body carrying a Morison cylinder off its origin (drag across and
 // along the axis, added mass both ways), turned and, in the random states,
