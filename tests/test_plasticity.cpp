@@ -301,6 +301,28 @@ TEST(PlasticLine, EverySolverFollowsTheSectionLaw) {
   }
 }
 
+// The plastic state carries from a static stage into the dynamics: loaded
+// to 10 kappa_y by a static stage (t = 0 ... 1 s of the path), then turned
+// back to 7.07 kappa_y by generalized_alpha (1 ... 1.5 s: past the 2
+// kappa_y of elastic unloading, yielding in reverse), the moment at the end
+// is the law's after the whole path (1e-5 M_p as above), -0.81 M_p; a pipe
+// that had forgotten the static stage would carry about +M_p there.
+TEST(PlasticLine, ThePlasticStateCarriesFromStaticsIntoDynamics) {
+  const double Et = 0.05 * E;
+  auto m = test::compile_ok(bend_scene(R"({ "type": "static", "time": 1, "load_steps": 50, "gravity_ramp": false },
+      { "type": "dynamic", "t_end": 0.5, "solver": { "type": "generalized_alpha", "dt": 0.01 } })", 10, Et));
+  ASSERT_TRUE(m);
+  System sys(*m);
+  std::vector<double> y = sys.initial_state();
+  double t = 0;
+  ASSERT_EQ(test::run_stages(*m, sys, y, t), "");
+  ASSERT_NEAR(t, 1.5, 1e-12);
+  const double torque = test::channel_value(sys, "drive.reaction", t, y)[0];
+  EXPECT_NEAR(torque, reference(10, Et, {1, 1.5})[1], 1e-5 * Mp);
+  EXPECT_LT(torque, -0.5 * Mp);
+  EXPECT_GT(reference(10 * std::sin(0.75 * M_PI), Et, {1})[0], 0.9 * Mp);  // the virgin pipe's moment there
+}
+
 // `offdyn run`: the plastic curvature goes into ranges.csv (a column per
 // quantity, a row per joint and snapshot); the driven model has no freedom.
 TEST(PlasticLine, PlasticCurvatureIsInTheRangesFile) {
