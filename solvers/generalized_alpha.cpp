@@ -22,7 +22,7 @@
 
 #include <sstream>
 
-#include "solvers/redundant_rows.hpp"
+#include "engine/redundant_rows.hpp"
 #include "solvers/solvers.hpp"
 
 namespace offdyn {
