@@ -4,8 +4,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "engine/checkpoint.hpp"
 #include "engine/integrator.hpp"
 #include "engine/model_builder.hpp"
+#include "engine/planar.hpp"
 
 namespace offdyn {
 namespace {
@@ -40,6 +42,8 @@ const std::vector<ParamSpec>& top_level_specs() {
       param("description", PType::String, "free text"),
       param("parameters", PType::Any, "named numbers and \"=expressions\" usable anywhere a number goes"),
       param("plugins", PType::StringList, "shared libraries with element types (loaded only with --allow-plugins)"),
+      param("planar", PType::Vec3, "a planar model: the plane's normal (through the origin); every dynamic body "
+            "is held in the plane, its out-of-plane freedoms removed by exact constraints (default: none, 3-D)"),
       param("gravity", PType::Vec3, "gravitational acceleration, world axes").u("m/s^2").def({0, 0, -9.81}),
       param("environment", PType::Object, "water, current, waves, seabed and wind (see the environment reference)"),
       param("probes", PType::Any, "array of sea probes {\"name\", \"at\"}: elevation, velocity, acceleration, pressure"),
@@ -64,6 +68,9 @@ const std::vector<ParamSpec>& top_level_specs() {
                          .u("m").len({2}),
                      param("sea_y", PType::Numbers, "[min, max] of the sea grid along y").u("m").len({2}),
                      param("sea_points", PType::Numbers, "grid points [along x, along y]").len({2}).def({41, 41})}),
+          param("checkpoint_every", PType::Number, "write a checkpoint (checkpoint.cbor in the run folder) every so "
+                "many simulated seconds, and where a stop ends the run, for `offdyn run --resume`; solvers rk4, "
+                "dopri5, generalized_alpha; timeseries.csv output only").u("s").gt(0),
           param("sums", PType::Object, "channel name -> the element channels it adds up, component by component "
                 "('*' matches any characters): {\"leg1.force\": [\"leg1_support.force\", \"leg1_lift.force\"]}")}),
       param("cases", PType::Object, "case name -> JSON merge patch (RFC 7386) of this scene"),
@@ -342,6 +349,7 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
     return compile_scene(resolved, reg, diag, base_dir);
   }
   auto model = std::make_unique<Model>();
+  model->fingerprint = fingerprint(scene.dump());  // a checkpoint resumes only the scene it was written for
   Parameters params;
   params.load(scene.contains("parameters") ? scene["parameters"] : json(), "/parameters", diag);
   ParamReader top(scene, "", top_level_specs(), params, diag, "the scene");
@@ -387,6 +395,9 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
       }
     }
   }
+
+  // After every body (those of assemblies too): the plane holds them all.
+  if (top.has("planar")) add_planar_constraints(*model, top.vec3("planar"), "/planar", diag);
 
   // Analysis stages; without any, one dynamic stage with the defaults.
   const bool listed = top.has("analysis") && top.raw("analysis").is_array();
@@ -459,6 +470,16 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
   model->output_dt = out.has("dt") ? out.number("dt") : 0.01;
   model->divergence_limit = out.has("divergence_limit") ? out.number("divergence_limit") : 1e8;
   if (out.has("range_times")) model->range_times = out.numbers("range_times");
+  if (out.has("checkpoint_every")) {
+    model->checkpoint_every = out.number("checkpoint_every");
+    for (const auto& st : model->stages)  // a checkpoint that could not be resumed would be a lost result
+      if (st.solver && !st.solver->checkpoints())
+        out.error("checkpoint_every", "the solver of stage " + st.pointer + " (" + st.solver_type +
+                  ") cannot write checkpoints", st.solver_type, "rk4, dopri5 or generalized_alpha in every dynamic stage");
+    if (out.has("vtk"))
+      out.error("checkpoint_every", "a resumed run cannot continue a ParaView series yet", "output.vtk with checkpoint_every",
+                "one of them");
+  }
   if (out.has("vtk")) {
     const ParamReader v = out.sub("vtk");
     VtkSettings& vs = model->vtk;

@@ -81,8 +81,9 @@ class Beam : public ForceElement {
       const double k1 = std::hypot(ky[0], kz[0]), k2 = std::hypot(ky[1], kz[1]);
       node_values(k, k == 0 ? 1 : 2, M1, t, s[0], k1, prev_M, prev_t, prev_N, prev_kappa, ctx, out);
       const double b1 = (M1 - M1.dot(t) * t).norm(), b2 = (M2 - M2.dot(t) * t).norm();
-      vm[k] = std::max(vm[k], pipe_von_mises(c, s[0], b1, M1.dot(t), a.r.z(), rho_g, water_level));
-      vm[k + 1] = std::max(vm[k + 1], pipe_von_mises(c, s[0], b2, M2.dot(t), b.r.z(), rho_g, water_level));
+      const double to_stress = c.pipe ? c.outer_radius / c.second_moment : 0.0;  // elastic M r / I
+      vm[k] = std::max(vm[k], pipe_von_mises(c, s[0], b1 * to_stress, M1.dot(t), a.r.z(), rho_g, water_level));
+      vm[k + 1] = std::max(vm[k + 1], pipe_von_mises(c, s[0], b2 * to_stress, M2.dot(t), b.r.z(), rho_g, water_level));
       prev_M = M2, prev_t = t, prev_N = s[0], prev_kappa = k2;
     }
     node_values(N, 0, Vec3::Zero(), Vec3::Zero(), 0, 0, prev_M, prev_t, prev_N, prev_kappa, ctx, out);
@@ -236,6 +237,12 @@ bool element_sections(const ParamReader& r, int N, double L, std::vector<LineSec
   }
   for (const LineSection& c : out)
     if (c.mass_per_length <= 0) return false;  // reported by read_section
+  for (const LineSection& c : out)
+    if (c.plastic) {
+      r.error(has_default ? "section" : "sections", "a beam's elements are elastic: 'plasticity' is for a line's sections",
+              "", "no 'plasticity' in a beam's section");
+      return false;
+    }
   for (const LineSection& c : out)
     if (!(c.EIy > 0 && c.EIz > 0 && c.GJ > 0)) {
       r.error(has_default ? "section" : "sections", "a beam needs bending and torsional stiffness (EI > 0, GJ > 0)",

@@ -2,6 +2,7 @@
 // directly as line properties (mass per length, diameter, EA, EI, GJ).
 #pragma once
 #include "engine/params.hpp"
+#include "modules/line/pipe_plasticity.hpp"
 
 namespace offdyn {
 
@@ -14,6 +15,8 @@ struct LineSection {
   double steel_area = 0, second_moment = 0, outer_radius = 0, yield_stress = 0;
   double inner_diameter = 0, wall = 0;
   double contents_pressure_factor = 0;  // inner pressure / outer water pressure (1: the seed's filled pipe)
+  bool plastic = false;         // section.plasticity given: bending follows the fibres (pipe_plasticity.hpp)
+  PipePlasticity plasticity;
 
   double outer_area() const { return 0.25 * M_PI * diameter * diameter; }
 };
@@ -23,12 +26,13 @@ LineSection read_section(const ParamReader& s);
 const std::vector<ParamSpec>& section_params();
 
 // HMH stress at the worse outer fibre of a pipe section (0 for direct
-// properties) at height z, under effective tension T_eff, bending moment M
-// and torque Mt: wall tension T_eff + p_e A_e - p_i A_i (effective to true
-// wall force), bending, the thin-wall hoop stress (p_i D_i - p_e D_e) / (2 t)
+// properties) at height z, under effective tension T_eff, the bending stress
+// sb at the outer fibre (M r / I elastic; a plastic section's own) and torque
+// Mt: wall tension T_eff + p_e A_e - p_i A_i (effective to true wall force),
+// bending, the thin-wall hoop stress (p_i D_i - p_e D_e) / (2 t)
 // and torsion; the radial stress is neglected. p_e = rho_g (water_level - z)
 // below the still water level, p_i = contents_pressure_factor p_e.
-double pipe_von_mises(const LineSection& sec, double T_eff, double M, double Mt, double z, double rho_g,
+double pipe_von_mises(const LineSection& sec, double T_eff, double sb, double Mt, double z, double rho_g,
                       double water_level);
 
 }  // namespace offdyn
