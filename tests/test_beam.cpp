@@ -469,3 +469,40 @@ TEST(Beam, BadBeamsAreReported) {
   EXPECT_NE(e.find("/assemblies/3/section: a beam needs a 'section'"), std::string::npos) << e;
   EXPECT_NE(e.find("/assemblies/4/sections/0/to_arc: a section range must end after it starts"), std::string::npos) << e;
 }
+
+TEST(Beam, BuoyancyAndSeabedCarryTheTributaryLengths) {
+  // A straight 12 m beam of 6 elements (D = 0.2 m, 100 kg/m), horizontal and
+  // submerged at z = -50 m in 100 m of water: the Morison halves' buoyancy
+  // sums to rho g (pi D^2/4) L and each node carries its tributary half
+  // elements (l/2 at the ends); then on the seabed (z = -100 m, at the
+  // static penetration of its submerged weight w = (100 - rho A) g per
+  // metre): after statics the seabed's normal forces carry the submerged
+  // weight node by node, w l (w l/2 at the ends). Exact sums: 1e-9
+  // relative for the buoyancy, the static tolerance (1e-6 of the weight)
+  // for the seabed.
+  const double rho = 1025, g = 9.81, D = 0.2, A = M_PI * D * D / 4, L = 12, l = 2;
+  auto scene = [&](double z, bool bed) {
+    char buf[2048];
+    std::snprintf(buf, sizeof buf, R"JSON({ "environment": { "water": { "depth": 100 }, "seabed": { "stiffness": 1e6 } },
+      "assemblies": [ { "name": "b", "type": "beam", "elements": 6, "from": [0, 0, %.17g], "to": [12, 0, %.17g],
+        "seabed_contact": %s, "section": { "mass_per_length": 100, "diameter": 0.2, "EA": 1e8, "EI": 1e6 } } ],
+      "analysis": [ { "type": "static" } ] })JSON", z, z, bed ? "true" : "false");
+    return std::string(buf);
+  };
+  test::Probe p(scene(-50, false));
+  double total = 0;
+  for (int k = 0; k < 6; ++k)
+    for (int h = 0; h < 2; ++h) {
+      const double b = p.ch("b.hydro." + std::to_string(k) + "." + std::to_string(h) + ".buoyancy")[0];
+      EXPECT_NEAR(b, rho * g * A * l / 2, 1e-9 * rho * g * A * l) << k << " " << h;
+      total += b;
+    }
+  EXPECT_NEAR(total, rho * g * A * L, 1e-9 * rho * g * A * L);
+  const double w = (100 - rho * A) * g;
+  Solved s = solve(scene(-100 + w / 1e6, true));
+  ASSERT_TRUE(s.r.ok);
+  for (int k = 0; k <= 6; ++k) {
+    const double N = test::channel_value(*s.sys, "b.seabed." + std::to_string(k) + ".normal_force", 0, s.y)[0];
+    EXPECT_NEAR(N, w * (k == 0 || k == 6 ? l / 2 : l), 1e-5 * w * L) << k;
+  }
+}

@@ -341,9 +341,12 @@ void build(const ParamReader& r, ModelBuilder& b) {
   index[name + ".first"] = beam->nodes.front();
   index[name + ".last"] = beam->nodes.back();
   // Fluid loads: each element's halves as Morison cylinders on its two
-  // nodes, from the node to the element's middle, fixed in the node's frame
-  // (which turns with the beam's tangent there, within the element's local
-  // rotations): the tributary lumping of the mass, applied to the loads.
+  // nodes, of length l0/2 along the element and centred on the node, fixed
+  // in the node's frame (which turns with the beam's tangent there, within
+  // the element's local rotations): the tributary lumping of the mass,
+  // applied to the loads, so that buoyancy and drag act at the node as the
+  // weight does (a half element's buoyancy at its own centroid would bend
+  // the end elements by rho g A l^2/8 against their weight at the node).
   // Seabed contact at each node for its tributary length.
   const ParamReader hydro = r.sub("hydro");
   const bool seabed = r.flag("seabed_contact");
@@ -353,13 +356,13 @@ void build(const ParamReader& r, ModelBuilder& b) {
   beam->seabed = seabed;
   beam->z_bed = seabed ? env.seabed_z() + r.number("seabed_offset") : -INFINITY;
   for (int k = 0; k < N; ++k) {
-    const Vec3 mid = 0.5 * (x[k] + x[k + 1]);
+    const Vec3 along = (x[k + 1] - x[k]).normalized();
     for (int h = 0; h < 2; ++h) {
       const int j = k + h;
       MorisonSpec ms;
       ms.body = beam->nodes[j];
-      ms.from = Vec3::Zero();
-      ms.to = R0[j].transpose() * (mid - x[j]) * (l0 / (x[k + 1] - x[k]).norm());
+      ms.from = R0[j].transpose() * (-0.25 * l0 * along);
+      ms.to = R0[j].transpose() * (0.25 * l0 * along);
       ms.D = secs[k].diameter, ms.area = secs[k].outer_area();
       ms.cdn = hydro.number("cd_normal"), ms.cdt = hydro.number("cd_tangential");
       ms.can = hydro.number("ca_normal"), ms.cat = hydro.number("ca_tangential");
