@@ -645,3 +645,49 @@ TEST(Jacobians, GeneralizedAlphaElementsMatrixOnASpinningTop) {
   EXPECT_LT(dx, 1e-6);  // Newton tolerance 1e-10: the runs agree far closer
   EXPECT_LE(ne, nf * 105 / 100);
 }
+
+TEST(Jacobians, RollerOnALine) {
+  // A roller on a turned, moving rigid frame (axis askew to the pipe),
+  // pressing 3 cm into the middle element of a 3-element line: the nearest
+  // point moving along the element, the normal turning with both, the
+  // damping on the relative velocity at the contact and the friction along
+  // the pipe (friction_velocity 2 m/s keeps tanh off saturation at speeds
+  // ~1 m/s). Moves of 5 mm keep the contact on the same element.
+  const double reach = 0.1 + 0.05;
+  check_scene("roller", R"({ "gravity": [0, 0, -9.81],
+    "bodies": [ { "name": "frame", "type": "rigid", "mass": 50, "inertia": [4, 5, 6], "position": [1.5, 0.1, -0.5],
+                  "orientation": { "euler_zyx_deg": [20, 10, -5] } } ],
+    "assemblies": [ { "name": "pipe", "type": "line", "elements": 3, "from": [0, 0, 0], "to": [3, 0, 0.3],
+      "buoyancy": false, "section": { "mass_per_length": 10, "diameter": 0.1, "EA": 1e5, "EI": 2e3, "GJ": 1e3 } } ],
+    "forces": [ { "name": "r", "type": "roller", "body": "frame", "at": [1.5, 0.05, )" + std::to_string(0.15 - reach + 0.03) +
+                  R"(], "axis": [0.2, 1, 0.1], "radius": 0.1, "line": "pipe", "stiffness": 1e4, "damping": 50,
+                  "friction": 0.4, "friction_velocity": 2 } ] })",
+              0.005, 0.005);
+}
+
+TEST(Jacobians, RollerOverAnElementJoint) {
+  // The roller right under the joint of the first two elements: the load is
+  // blended over both elements (weights from their penetrations, which are
+  // within the blending width 1e-4 reach of each other there), so the
+  // blocks couple both elements with the frame. The states stay within the
+  // blend (moves of 1e-7), and so do central differences of step 1e-8;
+  // their round-off is ~1e-16 |f| / h = 1e-8 of the entries, so the bound
+  // is 1e-6 here.
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, -9.81],
+    "bodies": [ { "name": "frame", "type": "rigid", "mass": 50, "inertia": [4, 5, 6], "position": [1, 0.1, -0.5],
+                  "orientation": { "euler_zyx_deg": [20, 10, -5] } } ],
+    "assemblies": [ { "name": "pipe", "type": "line", "elements": 3, "from": [0, 0, 0], "to": [3, 0, 0.3],
+      "buoyancy": false, "section": { "mass_per_length": 10, "diameter": 0.1, "EA": 1e5, "EI": 2e3, "GJ": 1e3 } } ],
+    "forces": [ { "name": "r", "type": "roller", "body": "frame", "at": [1, 0, -0.92], "axis": [0, 1, 0],
+                  "radius": 1.0, "line": "pipe", "stiffness": 1e4, "damping": 50,
+                  "friction": 0.4, "friction_velocity": 2 } ] })");
+  ASSERT_TRUE(m);
+  System sys(*m);
+  for (unsigned seed : {1u, 2u}) {
+    std::vector<double> y = random_state(sys, seed, 1e-7, 1e-7);
+    const Errors e = compare(sys, y, 1e-8);
+    std::printf("roller at a joint seed %u: |K| %.3g error %.2e, |C| %.3g error %.2e\n", seed, e.kmax, e.k, e.cmax, e.c);
+    EXPECT_LT(e.k, 1e-6);
+    EXPECT_LT(e.c, 1e-6);
+  }
+}

@@ -96,3 +96,26 @@ TEST(NoAllocation, LargeJointedChainThroughCholmod) {
   // counted here; what the engine itself allocates must be nothing.
   EXPECT_EQ(g_allocations.load(), 0);
 }
+
+TEST(NoAllocation, RollersOnALine) {
+  // Rollers that search a 60-element line for the element over them (one
+  // pressing, with friction and damping, one clear), on a rigid frame.
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, -9.81],
+    "bodies": [ { "name": "frame", "type": "rigid", "mass": 50, "inertia": [4, 5, 6], "position": [10, 0, -1] } ],
+    "assemblies": [ { "name": "pipe", "type": "line", "elements": 60, "from": [0, 0, 0], "to": [30, 0, 0],
+      "section": { "mass_per_length": 10, "diameter": 0.1, "EA": 1e5, "EI": 2e3, "GJ": 1e3 } } ],
+    "forces": [ { "name": "r1", "type": "roller", "body": "frame", "at": [10.2, 0, -0.16], "radius": 0.12,
+                  "line": "pipe", "stiffness": 1e6, "damping": 1e3, "friction": 0.3 },
+                { "name": "r2", "type": "roller", "body": "frame", "at": [20.2, 0, -1], "radius": 0.12,
+                  "line": "pipe", "stiffness": 1e6 } ] })");
+  ASSERT_TRUE(m);
+  System sys(*m);
+  auto y = sys.initial_state();
+  std::vector<double> yd(y.size());
+  sys.rhs(0.0, y.data(), yd.data());
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < 50; ++i) sys.rhs(0.01 * i, y.data(), yd.data());
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+}
