@@ -1,3 +1,8 @@
+#!/usr/bin/env python3
+"""Writes models/slay/slay.json (the scene is what ships; this only saves
+typing its 12 rollers and the 29 points of the pipe's start path, all of
+them expressions over the scene's parameters, so that stinger_radius and
+liftoff_arc move them). Run it after editing and commit both."""
 import json
 P = {}
 def rollers():
@@ -95,4 +100,4 @@ scene["cases"]["4in-P-lift19"] = {"parameters": {"liftoff_arc": 19}}
 import copy
 d2 = copy.deepcopy(dyn); d2["parameters"] = {"rho_c": 1025}
 scene["cases"]["4in-N-dyn"] = d2
-open("/work/wt-roller/models/slay/slay.json", "w").write(json.dumps(scene, indent=2) + "\n")
+open(__import__("os").path.join(__import__("os").path.dirname(__file__), "slay.json"), "w").write(json.dumps(scene, indent=2) + "\n")
