@@ -100,4 +100,7 @@ scene["cases"]["4in-P-lift19"] = {"parameters": {"liftoff_arc": 19}}
 import copy
 d2 = copy.deepcopy(dyn); d2["parameters"] = {"rho_c": 1025}
 scene["cases"]["4in-N-dyn"] = d2
+# the same without the surge: the heave alone
+d3 = copy.deepcopy(dyn); d3["motions"]["vessel_motion"]["surge"] = []
+scene["cases"]["4in-P-dyn-heave"] = d3
 open(__import__("os").path.join(__import__("os").path.dirname(__file__), "slay.json"), "w").write(json.dumps(scene, indent=2) + "\n")

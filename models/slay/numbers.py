@@ -90,6 +90,7 @@ def report(run):
     out("overbend_bending_strain_pct", 100 * kap[kmax] * OD / 2)
     ts = os.path.join(run, "timeseries.csv")
     summary = json.load(open(os.path.join(run, "summary.json")))
+    out("static_iterations", summary["stages"][0]["iterations"])
     dyn = rows(ranges, "max")
     if any(x["type"] == "dynamic" for x in summary["stages"]):
         vmax = [float(r["von_mises"]) for r in dyn]
@@ -97,7 +98,10 @@ def report(run):
         swing = [(vmax[k] - vmin[k]) / 1e6 for k in range(n)]
         up = [k for k in range(n) if 0.5 * (z[k] + z[k + 1]) > -20]
         out("vm_envelope_max", max(vmax) / 1e6)
-        out("vm_swing_upper", max(swing[k] for k in up))
+        ku = max(up, key=lambda k: swing[k])
+        out("vm_swing_upper", swing[ku])
+        out("vm_swing_upper_z", 0.5 * (z[ku] + z[ku + 1]))
+        out("vm_swing_upper_x", 0.5 * (x[ku] + x[ku + 1]))
         out("vm_swing_lower", max(swing[k] for k in deep))
         out("vm_swing_lower_s", s[max(deep, key=lambda k: swing[k])])
         with open(ts) as f:
