@@ -3,7 +3,10 @@
 typing its 12 rollers and the 29 points of the pipe's start path, all of
 them expressions over the scene's parameters, so that stinger_radius and
 liftoff_arc move them). Run it after editing and commit both."""
-import json
+import json, sys
+# The stinger's type: "beam" (curved, stress-free along its arc; rollers on
+# its nodes) or "line" (rigid elements, straight chord, rollers on posts).
+STINGER = sys.argv[1] if len(sys.argv) > 1 else "line"
 P = {}
 def rollers():
     out = []
@@ -14,7 +17,8 @@ def rollers():
                     "stiffness": "=k_roller", "damping": "=c_roller"})
     for i, s in enumerate([2, 6, 10, 14, 18, 22, 26, 30]):
         phi = f"{s}/R"
-        out.append({"name": f"R{i+1}", "type": "roller", "body": f"stinger.{i}", "line": "pipe",
+        body = f"stinger.{2 * i + 1}" if STINGER == "beam" else f"stinger.{i}"
+        out.append({"name": f"R{i+1}", "type": "roller", "body": body, "line": "pipe",
                     "at": [f"=-(R - rr + pre)*sin({phi})", 0, f"=zC + (R - rr + pre)*cos({phi})"],
                     "axis": [0, 1, 0], "radius": "=rr", "stiffness": "=k_roller", "damping": "=c_roller"})
     return out
@@ -31,6 +35,21 @@ path.append(["=xS", 0, "=zS"])
 
 section = {"outer_diameter": "=OD", "wall_thickness": "=WT", "youngs_modulus": 2.1e11, "density": 7900,
            "contents_density": "=rho_c", "contents_pressure_factor": "=rho_c/1025", "yield_stress": 4.48e8}
+if STINGER == "beam":
+    stinger = {"name": "stinger", "type": "beam", "elements": 16,
+               "path": [[f"=-(R - hU)*sin({2 * j}/R)", 0, f"=zC + (R - hU)*cos({2 * j}/R)"] for j in range(17)],
+               "section": {"mass_per_length": 400, "diameter": 0.5, "EA": 1e10, "EI": 5e9, "GJ": 1e9},
+               "hydro": {"cd_normal": 1.2, "ca_normal": 1.0}}
+    rope_body = "stinger.13"
+    rope_at = {"xr": "=-(R - hU)*sin(26/R)", "zr": "=zC + (R - hU)*cos(26/R)"}
+else:
+    stinger = {"name": "stinger", "type": "line", "elements": 8,
+               "from": [0, 0, "=zU"], "to": ["=-Lst*cos(beta)", 0, "=zU - Lst*sin(beta)"],
+               "section": {"mass_per_length": 400, "diameter": 0.5, "EA": 1e10, "EI": 5e9, "GJ": 1e9},
+               "hydro": {"cd_normal": 1.2, "ca_normal": 1.0}}
+    rope_body = "stinger.6"
+    rope_at = {"xr": "=-26*cos(beta)", "zr": "=zU - 26*sin(beta)"}
+
 scene = {
   "format": "offdyn/1",
   "name": "slay",
@@ -46,7 +65,7 @@ scene = {
     "beta": "=Lst/(2*R)", "zb": "=-depth",
     "th": "=liftoff_arc/R", "xL": "=-Rp*sin(th)", "zL": "=zC + Rp*cos(th)",
     "a": "=(zL - zb)/(1/cos(th) - 1)", "xiL": "=a*asinh(tan(th))", "xTD": "=xL - xiL",
-    "xr": "=-26*cos(beta)", "zr": "=zU - 26*sin(beta)",
+    **rope_at,
     "L_rope": "=sqrt((6 - xr)^2 + 1.5^2 + (22 - zr)^2) - 0.01"
   },
   "gravity": [0, 0, -9.81],
@@ -62,17 +81,14 @@ scene = {
      "hydro": {"cd_normal": 1.0, "ca_normal": 1.0}, "seabed_contact": True,
      "ends": {"first": {"joint": "spherical", "body": "ground"},
               "last": {"joint": "spherical", "body": "vessel"}}},
-    {"name": "stinger", "type": "line", "elements": 8,
-     "from": [0, 0, "=zU"], "to": ["=-Lst*cos(beta)", 0, "=zU - Lst*sin(beta)"],
-     "section": {"mass_per_length": 400, "diameter": 0.5, "EA": 1e10, "EI": 5e9, "GJ": 1e9},
-     "hydro": {"cd_normal": 1.2, "ca_normal": 1.0}}
+    stinger
   ],
   "joints": [{"name": "hinge", "type": "revolute", "body1": "vessel", "body2": "stinger.first",
               "at": [0, 0, "=zU"], "axis": [0, 1, 0]}],
   "forces": [
-    {"name": "rope_S", "type": "rope", "path": ["vessel.A_S", {"body": "stinger.6", "point": [0, 1.5, 0]}],
+    {"name": "rope_S", "type": "rope", "path": ["vessel.A_S", {"body": rope_body, "point": [0, 1.5, 0]}],
      "EA": 2e8, "damping": 2e5, "length": "=L_rope"},
-    {"name": "rope_P", "type": "rope", "path": ["vessel.A_P", {"body": "stinger.6", "point": [0, -1.5, 0]}],
+    {"name": "rope_P", "type": "rope", "path": ["vessel.A_P", {"body": rope_body, "point": [0, -1.5, 0]}],
      "EA": 2e8, "damping": 2e5, "length": "=L_rope"}
   ] + rollers(),
   "analysis": [{"type": "static"}],
