@@ -252,3 +252,33 @@ TEST(Roller, BadEntriesAreRejected) {
   EXPECT_EQ(run.code, 2) << run.err;
   EXPECT_NE(run.err.find("/forces/1/line"), std::string::npos) << run.err;
 }
+
+TEST(Roller, TwoInclinedRollersMakeAVRoller) {
+  // A V-roller as two rollers whose axes are inclined at +-45 degrees
+  // across the pipe, under the pipe of the first test: the normals lie in
+  // the plane across the pipe, 45 degrees off vertical, so each roller
+  // takes N = R / (2 cos 45) of the support force R = w L^2 / (2 a), their
+  // lateral parts cancel, and the V holds the pipe on its centre line.
+  // Tolerance as in the first test (the pipe's slope at the support).
+  const double a = 7.25, c45 = std::sqrt(0.5), r = kReach;
+  auto vroll = [&](const std::string& name, double side) {
+    return R"({ "name": ")" + name + R"(", "type": "roller", "body": "ground", "point": [)" + num(a) + ", " +
+           num(side * c45 * r) + ", " + num(kZ - c45 * r) + R"(], "axis": [0, )" + num(c45) + ", " + num(side * c45) +
+           R"(], "radius": 0.1, "line": "pipe", "stiffness": 1e8 })";
+  };
+  Statics s = statics(R"({ "gravity": [0, 0, -9.81],
+    "assemblies": [ )" + pipe(20, R"({ "first": { "joint": "spherical" } })") + R"( ],
+    "forces": [ )" + vroll("V1", 1) + ", " + vroll("V2", -1) + R"( ],
+    "analysis": [ { "type": "static" } ] })");
+  ASSERT_TRUE(s.m);
+  const double R = kW * kL * kL / (2 * a);
+  const std::vector<double> F1 = s.ch("V1.force"), F2 = s.ch("V2.force");
+  std::printf("V: normal forces %.4f, %.4f N (R / sqrt 2 = %.4f), lateral %.3e N, pipe.14 at y = %.3e m\n",
+              s.ch("V1.normal_force")[0], s.ch("V2.normal_force")[0], R * c45, F1[1] + F2[1], s.ch("pipe.14.position")[1]);
+  EXPECT_NEAR(s.ch("V1.normal_force")[0], R * c45, 5e-4 * R);
+  EXPECT_NEAR(s.ch("V2.normal_force")[0], R * c45, 5e-4 * R);
+  EXPECT_NEAR(F1[2] + F2[2], R, 5e-4 * R);
+  EXPECT_NEAR(F1[1], -F2[1], 1e-6 * R);
+  EXPECT_NEAR(F1[1], -R / 2, 5e-4 * R);  // V1 on the +y side pushes towards -y
+  EXPECT_NEAR(s.ch("pipe.14.position")[1], 0, 1e-9);
+}
