@@ -6,7 +6,7 @@ liftoff_arc move them). Run it after editing and commit both."""
 import json, sys
 # The stinger's type: "beam" (curved, stress-free along its arc; rollers on
 # its nodes) or "line" (rigid elements, straight chord, rollers on posts).
-STINGER = sys.argv[1] if len(sys.argv) > 1 else "line"
+STINGER = sys.argv[1] if len(sys.argv) > 1 else "beam"
 P = {}
 def rollers():
     out = []
@@ -113,6 +113,17 @@ scene["cases"]["4in-P-R40"] = {"parameters": {"stinger_radius": 40}}
 scene["cases"]["4in-P-R70"] = {"parameters": {"stinger_radius": 70}}
 scene["cases"]["4in-P-lift23"] = {"parameters": {"liftoff_arc": 23}}
 scene["cases"]["4in-P-lift19"] = {"parameters": {"liftoff_arc": 19}}
+if STINGER == "beam":
+    # the same statics with the stinger as a line of 8 rigid elements (a
+    # straight chord from U, the rollers on posts up to the same curve)
+    line_stinger = {"type": "line", "elements": 8, "path": None,
+                    "from": [0, 0, "=zU"], "to": ["=-Lst*cos(beta)", 0, "=zU - Lst*sin(beta)"]}
+    patch = {"assemblies": {"stinger": line_stinger},
+             "parameters": {"xr": "=-26*cos(beta)", "zr": "=zU - 26*sin(beta)"},
+             "forces": {f"R{i + 1}": {"body": f"stinger.{i}"} for i in range(8)}}
+    for r in ("rope_S", "rope_P"):
+        patch["forces"][r] = {"path": ["vessel.A_" + r[-1], {"body": "stinger.6", "point": [0, 1.5 if r == "rope_S" else -1.5, 0]}]}
+    scene["cases"]["4in-P-line-stinger"] = patch
 import copy
 d2 = copy.deepcopy(dyn); d2["parameters"] = {"rho_c": 1025}
 scene["cases"]["4in-N-dyn"] = d2
