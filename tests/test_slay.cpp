@@ -1,11 +1,12 @@
 // models/slay/slay.json (issue 16): fast checks of the shipped scene's
 // statics, P (air-filled) and N (water-filled): the static stage converges;
 // the forces on the pipe balance (supports at S and H, rollers, seabed,
-// buoyancy against its weight) and so do those on the stinger (hinge,
-// ropes, rollers, buoyancy, weight); the issue's channels exist; the pipe
+// buoyancy against its weight); the issue's channels exist; the pipe
 // follows the stinger's curve (curvature 1/R over the rollers in contact);
-// the two stress peaks of S-lay (overbend above the sagbend) and a zero of
-// the moment between them.
+// the two stress peaks of S-lay (overbend above the sagbend) with a low
+// between them; and the stinger built as a line instead of a beam carries
+// the pipe alike.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -111,4 +112,27 @@ TEST(Slay, StaticsOfPAndNBalanceAndFollowTheStinger) {
     EXPECT_GT(vm[ko], 3 * vm[ks]);
     EXPECT_LT(between, 0.9 * vm[ks]);
   }
+}
+
+TEST(Slay, TheStingerAsALineCarriesThePipeAlike) {
+  // The shipped stinger is a curved beam; case 4in-P-line-stinger builds it
+  // as a straight line of rigid elements with the rollers on posts up to the
+  // same curve. The pipe sees the same rollers, so its statics agree to the
+  // stinger's own small deflection (EI 5e9 N m^2): the force at S and the
+  // rope tension within 3 %, the overbend's peak stress within 1 %.
+  Slay b = statics("4in-P"), l = statics("4in-P-line-stinger");
+  ASSERT_TRUE(b.m && l.m);
+  ASSERT_EQ(b.failure, "");
+  ASSERT_EQ(l.failure, "");
+  EXPECT_NE(b.m->find_channel("stinger.16.position"), nullptr);  // beam: nodes 0 ... 16
+  EXPECT_EQ(l.m->find_channel("stinger.8.position"), nullptr);   // line: elements 0 ... 7
+  const double Sb = b.ch("pipe.end_last.reaction"), Sl = l.ch("pipe.end_last.reaction");
+  const std::vector<double> vb = test::channel_value(*b.sys, "pipe.von_mises", b.t, b.y),
+                            vl = test::channel_value(*l.sys, "pipe.von_mises", l.t, l.y);
+  const double mb = *std::max_element(vb.begin(), vb.end()), ml = *std::max_element(vl.begin(), vl.end());
+  std::printf("P_X(S) beam %.2f N, line %.2f N; ropes %.1f, %.1f N; overbend %.2f, %.2f MPa\n", Sb, Sl,
+              b.ch("rope_S.tension"), l.ch("rope_S.tension"), mb / 1e6, ml / 1e6);
+  EXPECT_NEAR(Sl / Sb, 1, 1e-3);
+  EXPECT_NEAR(l.ch("rope_S.tension") / b.ch("rope_S.tension"), 1, 0.03);
+  EXPECT_NEAR(ml / mb, 1, 0.01);
 }
