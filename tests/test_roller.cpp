@@ -282,3 +282,46 @@ TEST(Roller, TwoInclinedRollersMakeAVRoller) {
   EXPECT_NEAR(F1[1], -R / 2, 5e-4 * R);  // V1 on the +y side pushes towards -y
   EXPECT_NEAR(s.ch("pipe.14.position")[1], 0, 1e-9);
 }
+
+TEST(Roller, PaidOutPipeRunsOverTheRoller) {
+  // The pay-out scene of tests/test_staging.cpp (10 m of line hanging from
+  // a guide at S, 5 elements of 2 m out and 5 stored, paid out downwards at
+  // 0.5 m/s: one element leaves the guide every 4 s), with a roller 3 m
+  // below S pressing 1 cm into the pipe from the side. The elements run
+  // over the roller as they are paid out: the segment under it advances by
+  // one for each element released, and the roller presses most of the
+  // time (each release starts an axial wave and a swing of the hanging
+  // line that lifts it clear of the roller for a while).
+  // The force is not smooth: the 2 m rigid elements of a nearly flexible
+  // line (EI 100 N m^2) kink at their joints, and each joint passing the
+  // roller changes how far the line is pushed aside.
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, -10],
+    "assemblies": [ { "name": "pipe", "type": "line", "elements": 5, "from": [0, 0, -10], "to": [0, 0, 0],
+      "section": { "mass_per_length": 10, "diameter": 0.05, "EA": 1e6, "EI": 100 },
+      "damping": { "ratio": 0.5 }, "buoyancy": false, "payout": { "stored": 5, "speed": 0.5 } } ],
+    "forces": [ { "name": "R", "type": "roller", "body": "ground", "at": [0.165, 0, -3], "axis": [0, 1, 0],
+                  "radius": 0.15, "line": "pipe", "stiffness": 1e5, "damping": 100 } ],
+    "analysis": [ { "type": "static" }, { "type": "dynamic", "t_end": 16,
+                    "solver": { "type": "generalized_alpha", "dt": 2e-3 } } ] })");
+  ASSERT_TRUE(m);
+  System sys(*m);
+  std::vector<double> y = sys.initial_state();
+  ASSERT_TRUE(test::solve_static(*m, sys, y).ok);
+  const double seg0 = test::channel_value(sys, "R.segment", 0, y)[0];
+  EXPECT_EQ(test::channel_value(sys, "R.contact", 0, y)[0], 1);
+  test::Recorder rec;
+  rec.n = sys.size();
+  SolverStats stats;
+  double t = 0;
+  ASSERT_TRUE(m->stages[1].solver->integrate(sys, y, t, 16, 0.05, rec, stats).ok);
+  int pressing = 0;
+  for (std::size_t i = 0; i < rec.t.size(); ++i) pressing += test::channel_value(sys, "R.contact", rec.t[i], rec.y[i])[0] > 0;
+  const double te = rec.t.back();
+  const double seg1 = test::channel_value(sys, "R.segment", te, rec.y.back())[0];
+  const double out0 = 5, out1 = test::channel_value(sys, "pipe.elements_out", te, rec.y.back())[0];
+  std::printf("segment %.0f -> %.0f, elements out 5 -> %.0f, pressing at %d of %zu samples\n", seg0, seg1, out1, pressing,
+              rec.t.size());
+  EXPECT_EQ(out1 - out0, 4);
+  EXPECT_EQ(seg1 - seg0, out1 - out0);
+  EXPECT_GT(pressing, 0.6 * rec.t.size());  // measured 73 %: the line swings clear for a while after each release
+}
