@@ -49,7 +49,15 @@ gtest_discover_tests(test_no_alloc WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 # Studies (sweep, limits; issue 19); the MPI test runs where MPI was found.
 add_executable(test_sweep test_sweep.cpp)
 target_link_libraries(test_sweep PRIVATE offdyn_test_util offdyn_study GTest::gtest_main)
-gtest_discover_tests(test_sweep WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
+if(OFFDYN_SANITIZE)
+  # Under LeakSanitizer the MPI test's ranks report what Open MPI leaves
+  # allocated at MPI_Finalize; scripts/lsan.supp names its libraries, and
+  # the slow unwinder is needed for their frames to show in the stacks.
+  gtest_discover_tests(test_sweep WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30
+    PROPERTIES ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/scripts/lsan.supp:fast_unwind_on_malloc=0")
+else()
+  gtest_discover_tests(test_sweep WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
+endif()
 add_dependencies(test_sweep offdyn)
 target_compile_definitions(test_sweep PRIVATE OFFDYN_PYTHON_EXE="${OFFDYN_PYTHON}")
 if(MPI_CXX_FOUND)
