@@ -348,43 +348,21 @@ void build(const ParamReader& r, ModelBuilder& b) {
   // weight does (a half element's buoyancy at its own centroid would bend
   // the end elements by rho g A l^2/8 against their weight at the node).
   // Seabed contact at each node for its tributary length.
-  const ParamReader hydro = r.sub("hydro");
-  const bool seabed = r.flag("seabed_contact");
-  if (seabed && !std::isfinite(env.water_depth))
-    r.error("seabed_contact", "seabed contact needs a finite water depth", "true", "environment.water.depth");
-  if (seabed && env.seabed.stiffness <= 0) r.error("seabed_contact", "seabed contact needs environment.seabed.stiffness > 0");
+  const bool seabed = read_seabed_contact(r, env, beam->z_bed);
   beam->seabed = seabed;
-  beam->z_bed = seabed ? env.seabed_z() + r.number("seabed_offset") : -INFINITY;
   for (int k = 0; k < N; ++k) {
     const Vec3 along = (x[k + 1] - x[k]).normalized();
     for (int h = 0; h < 2; ++h) {
       const int j = k + h;
-      MorisonSpec ms;
-      ms.body = beam->nodes[j];
-      ms.from = R0[j].transpose() * (-0.25 * l0 * along);
-      ms.to = R0[j].transpose() * (0.25 * l0 * along);
-      ms.D = secs[k].diameter, ms.area = secs[k].outer_area();
-      ms.cdn = hydro.number("cd_normal"), ms.cdt = hydro.number("cd_tangential");
-      ms.can = hydro.number("ca_normal"), ms.cat = hydro.number("ca_tangential");
-      ms.buoyancy = r.flag("buoyancy");
-      ms.segments = 1;
-      ms.gravity = b.model().gravity;
-      ms.env = &env;
-      b.add_force(make_morison(ms, name + ".hydro." + std::to_string(k) + "." + std::to_string(h)));
+      const Vec3 half = R0[j].transpose() * (0.25 * l0 * along);  // node frame
+      b.add_force(make_morison(piece_morison(r, b.model().gravity, env, secs[k], beam->nodes[j], -half, half),
+                               name + ".hydro." + std::to_string(k) + "." + std::to_string(h)));
     }
   }
   if (seabed && std::isfinite(env.water_depth) && env.seabed.stiffness > 0)
     for (int k = 0; k <= N; ++k) {
-      SeabedSpec ss;
-      ss.body = beam->nodes[k];
-      ss.points = {Vec3::Zero()};
+      SeabedSpec ss = piece_seabed(r, env, beam->nodes[k], {Vec3::Zero()}, (k == 0 || k == N) ? 0.5 * l0 : l0);
       ss.axis = Vec3::UnitX();
-      ss.length = (k == 0 || k == N) ? 0.5 * l0 : l0;
-      ss.offset = r.number("seabed_offset");
-      ss.k = env.seabed.stiffness, ss.c = env.seabed.damping;
-      ss.mu_a = env.seabed.friction_axial, ss.mu_l = env.seabed.friction_lateral;
-      ss.v_slip = env.seabed.slip_velocity;
-      ss.z_bed = env.seabed_z();
       b.add_force(make_seabed(ss, name + ".seabed." + std::to_string(k)));
     }
   const int first = beam->nodes.front(), last = beam->nodes.back();

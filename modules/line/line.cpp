@@ -452,37 +452,13 @@ void build(const ParamReader& r, ModelBuilder& b) {
   index[name + ".first"] = line->elems.front();
   index[name + ".last"] = line->elems.back();
   // Fluid loads and seabed on every element.
-  const ParamReader hydro = r.sub("hydro");
-  const bool seabed = r.flag("seabed_contact");
-  if (seabed && !std::isfinite(env.water_depth))
-    r.error("seabed_contact", "seabed contact needs a finite water depth", "true", "environment.water.depth");
+  const bool seabed = read_seabed_contact(r, env, line->z_bed);
   line->seabed = seabed;
-  line->z_bed = seabed ? env.seabed_z() + r.number("seabed_offset") : -INFINITY;
   for (int i = 0; i < total; ++i) {
     const int e = line->elems[i];
-    MorisonSpec ms;
-    ms.body = e;
-    ms.from = Vec3(-0.5 * l, 0, 0), ms.to = Vec3(0.5 * l, 0, 0);
-    ms.D = sec.diameter, ms.area = sec.outer_area();
-    ms.cdn = hydro.number("cd_normal"), ms.cdt = hydro.number("cd_tangential");
-    ms.can = hydro.number("ca_normal"), ms.cat = hydro.number("ca_tangential");
-    ms.buoyancy = r.flag("buoyancy");
-    ms.segments = 1;
-    ms.gravity = b.model().gravity;
-    ms.env = &env;
-    b.add_force(make_morison(ms, name + ".hydro." + std::to_string(i)));
-    if (!seabed) continue;
-    SeabedSpec ss;
-    ss.body = e;
-    ss.points = {Vec3(-0.5 * l, 0, 0), Vec3(0.5 * l, 0, 0)};
-    ss.length = 0.5 * l;
-    ss.offset = r.number("seabed_offset");
-    ss.k = env.seabed.stiffness, ss.c = env.seabed.damping;
-    ss.mu_a = env.seabed.friction_axial, ss.mu_l = env.seabed.friction_lateral;
-    ss.v_slip = env.seabed.slip_velocity;
-    ss.z_bed = env.seabed_z();
-    if (ss.k <= 0) r.error("seabed_contact", "seabed contact needs environment.seabed.stiffness > 0");
-    b.add_force(make_seabed(ss, name + ".seabed." + std::to_string(i)));
+    const Vec3 end0(-0.5 * l, 0, 0), end1(0.5 * l, 0, 0);
+    b.add_force(make_morison(piece_morison(r, b.model().gravity, env, sec, e, end0, end1), name + ".hydro." + std::to_string(i)));
+    if (seabed) b.add_force(make_seabed(piece_seabed(r, env, e, {end0, end1}, 0.5 * l), name + ".seabed." + std::to_string(i)));
   }
   const int first = line->elems.front(), last = line->elems.back();
   for (int j = 0; j < guide.stored; ++j) add_guide_hold(b, guide, name, j, line->elems[N + j], l, line->spacing);

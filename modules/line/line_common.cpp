@@ -91,4 +91,43 @@ std::vector<ParamSpec> hydro_fields() {
           param("ca_tangential", PType::Number, "added mass along the axis").ge(0).def(0.0)};
 }
 
+MorisonSpec piece_morison(const ParamReader& r, const Vec3& gravity, const Environment& env, const LineSection& sec,
+                          int body, const Vec3& from, const Vec3& to) {
+  const ParamReader hydro = r.sub("hydro");
+  MorisonSpec ms;
+  ms.body = body;
+  ms.from = from, ms.to = to;
+  ms.D = sec.diameter, ms.area = sec.outer_area();
+  ms.cdn = hydro.number("cd_normal"), ms.cdt = hydro.number("cd_tangential");
+  ms.can = hydro.number("ca_normal"), ms.cat = hydro.number("ca_tangential");
+  ms.buoyancy = r.flag("buoyancy");
+  ms.segments = 1;
+  ms.gravity = gravity;
+  ms.env = &env;
+  return ms;
+}
+
+bool read_seabed_contact(const ParamReader& r, const Environment& env, double& z_bed) {
+  const bool seabed = r.flag("seabed_contact");
+  if (seabed && !std::isfinite(env.water_depth))
+    r.error("seabed_contact", "seabed contact needs a finite water depth", "true", "environment.water.depth");
+  if (seabed && env.seabed.stiffness <= 0) r.error("seabed_contact", "seabed contact needs environment.seabed.stiffness > 0");
+  z_bed = seabed ? env.seabed_z() + r.number("seabed_offset") : -INFINITY;
+  return seabed;
+}
+
+SeabedSpec piece_seabed(const ParamReader& r, const Environment& env, int body, std::vector<Vec3> points,
+                        double length) {
+  SeabedSpec ss;
+  ss.body = body;
+  ss.points = std::move(points);
+  ss.length = length;
+  ss.offset = r.number("seabed_offset");
+  ss.k = env.seabed.stiffness, ss.c = env.seabed.damping;
+  ss.mu_a = env.seabed.friction_axial, ss.mu_l = env.seabed.friction_lateral;
+  ss.v_slip = env.seabed.slip_velocity;
+  ss.z_bed = env.seabed_z();
+  return ss;
+}
+
 }  // namespace offdyn

@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "engine/model_builder.hpp"
+#include "modules/line/section.hpp"
+#include "modules/modules.hpp"
 
 namespace offdyn {
 
@@ -29,5 +31,20 @@ void add_end(const ParamReader& e, ModelBuilder& b, const std::string& name, int
 
 // The keys of `hydro` (Morison coefficients).
 std::vector<ParamSpec> hydro_fields();
+
+// A piece of the assembly read by `r` as a Morison cylinder on `body` from
+// `from` to `to` (body frame): the section's diameter and area, the
+// coefficients of `hydro`, the assembly's `buoyancy`, in `gravity`.
+MorisonSpec piece_morison(const ParamReader& r, const Vec3& gravity, const Environment& env, const LineSection& sec,
+                          int body, const Vec3& from, const Vec3& to);
+
+// `seabed_contact` of the assembly read by `r`, checked against the
+// environment (errors on r); z_bed: the height at which the axis touches
+// (seabed plus `seabed_offset`; -inf without contact).
+bool read_seabed_contact(const ParamReader& r, const Environment& env, double& z_bed);
+
+// Seabed contact points of `body` (body frame), each for `length` of the assembly.
+SeabedSpec piece_seabed(const ParamReader& r, const Environment& env, int body, std::vector<Vec3> points,
+                        double length);
 
 }  // namespace offdyn
