@@ -380,9 +380,15 @@ int run_model(const Model& model, const RunOptions& opt) {
               << "': " << ec.message() << '\n';
     return 2;
   }
-  if (!opt.resume)  // files an earlier run left in the folder must not pass for this run's
+  if (!opt.resume) {  // files an earlier run left in the folder must not pass for this run's
     for (const char* f : {"summary.json", "static.json", "ranges.csv", "results.h5", kCheckpointFile})
       std::filesystem::remove(opt.out_dir / f, ec);
+    for (const auto& entry : std::filesystem::directory_iterator(opt.out_dir, ec)) {  // ranges_NAME.csv (ranges.cpp)
+      const std::string f = entry.path().filename().string();
+      if (f.rfind("ranges_", 0) == 0 && f.size() > 11 && f.compare(f.size() - 4, 4, ".csv") == 0)
+        std::filesystem::remove(entry.path(), ec);
+    }
+  }
   System sys(model);
   std::vector<double> y = sys.initial_state();
   double t = 0;

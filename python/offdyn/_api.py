@@ -223,11 +223,8 @@ class Scene:
             raise ValueError(f"t_end must be a finite number >= 0 (0: statics only), not {t_end!r}")
         if dt is not None and not (float(dt) > 0 and math.isfinite(float(dt))):
             raise ValueError(f"dt must be a finite number > 0, not {dt!r}")
+        # run_model removes the files a previous run left in `out` (engine/runner.cpp)
         folder = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="offdyn-run-"))
-        if out is not None and folder.is_dir():  # a previous run's files must not pass for this one's
-            for stale in ("timeseries.csv", "summary.json", "static.json", "ranges.csv", "ranges_*.csv"):
-                for f in folder.glob(stale):
-                    f.unlink()
         try:
             raw = self._core.run(case_name, solver, None if dt is None else float(dt),
                                  None if t_end is None else float(t_end), str(folder), force, strict, progress)
