@@ -25,6 +25,23 @@ void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace offdyn;
 
+namespace {
+// The allocations of `evaluations` right-hand sides of the model at its
+// initial state (times 0, 0.01, ...), after one warm-up evaluation
+// (muparser builds its stack on first use).
+long rhs_allocations(const Model& m, int evaluations) {
+  System sys(m);
+  auto y = sys.initial_state();
+  std::vector<double> yd(y.size());
+  sys.rhs(0.0, y.data(), yd.data());
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < evaluations; ++i) sys.rhs(0.01 * i, y.data(), yd.data());
+  g_counting = false;
+  return g_allocations.load();
+}
+}  // namespace
+
 TEST(NoAllocation, RhsOfAModelWithEveryElementTypeAndJoints) {
   auto m = test::compile_ok(R"({
     "environment": { "water": { "depth": 100 }, "current": { "profile": [[0, 1], [-100, 0.1]] },
@@ -60,15 +77,7 @@ TEST(NoAllocation, RhsOfAModelWithEveryElementTypeAndJoints) {
                 { "name": "ball", "type": "spherical", "body1": "arm", "body2": "hook", "at": [0, 0, 5] },
                 { "name": "travel", "type": "prescribed_point", "point": "load", "reference": "vessel", "motion": "pay" } ] })");
   ASSERT_TRUE(m);
-  System sys(*m);
-  auto y = sys.initial_state();
-  std::vector<double> yd(y.size());
-  sys.rhs(0.0, y.data(), yd.data());  // warm-up (muparser builds its stack on first use)
-  g_allocations = 0;
-  g_counting = true;
-  for (int i = 0; i < 200; ++i) sys.rhs(0.01 * i, y.data(), yd.data());
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(rhs_allocations(*m, 200), 0);
 }
 
 TEST(NoAllocation, LargeJointedChainThroughCholmod) {
@@ -84,17 +93,9 @@ TEST(NoAllocation, LargeJointedChainThroughCholmod) {
   }
   auto m = test::compile_ok("{ \"bodies\": [" + bodies + "], \"joints\": [" + joints + "] }");
   ASSERT_TRUE(m);
-  System sys(*m);
-  auto y = sys.initial_state();
-  std::vector<double> yd(y.size());
-  sys.rhs(0.0, y.data(), yd.data());
-  g_allocations = 0;
-  g_counting = true;
-  for (int i = 0; i < 20; ++i) sys.rhs(0.01 * i, y.data(), yd.data());
-  g_counting = false;
   // CHOLMOD's own workspace comes from malloc inside the library and is not
   // counted here; what the engine itself allocates must be nothing.
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(rhs_allocations(*m, 20), 0);
 }
 
 TEST(NoAllocation, RollersOnALine) {
@@ -109,13 +110,5 @@ TEST(NoAllocation, RollersOnALine) {
                 { "name": "r2", "type": "roller", "body": "frame", "at": [20.2, 0, -1], "radius": 0.12,
                   "line": "pipe", "stiffness": 1e6 } ] })");
   ASSERT_TRUE(m);
-  System sys(*m);
-  auto y = sys.initial_state();
-  std::vector<double> yd(y.size());
-  sys.rhs(0.0, y.data(), yd.data());
-  g_allocations = 0;
-  g_counting = true;
-  for (int i = 0; i < 50; ++i) sys.rhs(0.01 * i, y.data(), yd.data());
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(rhs_allocations(*m, 50), 0);
 }
