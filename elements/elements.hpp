@@ -15,6 +15,7 @@ void register_contact(Registry& reg);
 void register_external_load(Registry& reg);
 void register_shock_absorber(Registry& reg);
 void register_winch(Registry& reg);
+void register_brake(Registry& reg);
 void register_roller(Registry& reg);
 void register_spherical_joint(Registry& reg);
 void register_revolute_joint(Registry& reg);

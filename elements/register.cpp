@@ -14,6 +14,7 @@ void register_elements(Registry& reg) {
   register_external_load(reg);
   register_shock_absorber(reg);
   register_winch(reg);
+  register_brake(reg);
   register_roller(reg);
   register_spherical_joint(reg);
   register_revolute_joint(reg);

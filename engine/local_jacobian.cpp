@@ -76,7 +76,9 @@ void LocalDifferences::apply_element(int e, double t, double g, const double*) {
 // and a moment about it, world).
 void LocalDifferences::apply_constraint(int c, double t, double, const double* lambda) {
   const Constraint& k = *model_.constraints[c];
-  k.evaluate(EvalContext(t, kin_.data()), rows_.data());
+  EvalContext ctx(t, kin_.data());
+  ctx.history = history_;  // a constraint may switch on the history (a reel's holds)
+  k.evaluate(ctx, rows_.data());
   for (int r = 0; r < k.rows(); ++r) {
     const ConstraintRow& row = rows_[r];
     BodyLoad& l1 = loads_[k.body1];

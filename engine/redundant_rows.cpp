@@ -15,7 +15,7 @@ std::vector<char> dependent_rows(System& sys, double t, const double* y) {
   if (!m) return out;
   const Model& model = sys.model();
   sys.update_kinematics(t, y);
-  cs->evaluate(EvalContext(t, sys.workspace().kin.data()));
+  cs->evaluate(sys.context(t));
   std::vector<std::pair<int, int>> bodies;  // per row
   std::vector<char> plane;                  // per row: of the plane (engine/planar.hpp)
   for (const auto& c : model.constraints)

@@ -353,7 +353,7 @@ void System::rhs(double t, const double* y, double* ydot) {
   kinematics(t, y);
   apply_loads(t);
   if (has_added_mass()) compute_added_mass(t);
-  const EvalContext ctx(t, ws_.kin.data());
+  const EvalContext ctx = context(t);
   // Unconstrained accelerations a0 = M^-1 f (Euler's equations for rotation).
   for (std::size_t i = 0; i < model_.bodies.size(); ++i) {
     const BodyDef& b = model_.bodies[i];
@@ -450,7 +450,7 @@ void System::project(double t, double* y) {
   normalise_quaternions(y);
   if (!has_constraints() || !model_.constraint_settings.projection) return;
   const ConstraintSettings& cs = model_.constraint_settings;
-  const EvalContext ctx(t, ws_.kin.data());
+  const EvalContext ctx = context(t);  // with the history: a constraint may switch on it (a reel's holds)
   // Positions: Newton steps dq = -M^-1 G^T (G M^-1 G^T)^-1 Phi (mass-weighted, so
   // the correction moves the light bodies most).
   for (int it = 0; it < cs.max_iterations; ++it) {

@@ -38,7 +38,7 @@ void System::switches(double t, const double* y, double* g) {
 std::pair<double, double> System::constraint_residual(double t, const double* y) {
   if (!has_constraints()) return {0, 0};
   kinematics(t, y);
-  constraints_->evaluate(EvalContext(t, ws_.kin.data()));
+  constraints_->evaluate(context(t));  // with the history: a constraint may switch on it (a reel's holds)
   gather_velocities(y);
   constraints_->velocity_residual(u_.data(), res_.data());
   double v = 0;
@@ -139,7 +139,7 @@ std::string System::begin_stage(const Stage& stage, double t, const double* y) {
   for (int c : stage.engage) cs.set_enabled(c, true);
   if (stage.engage.empty()) return {};
   kinematics(t, y);
-  cs.evaluate(EvalContext(t, ws_.kin.data()));
+  cs.evaluate(context(t));
   cs.hold(stage.engage);  // locks hold where they are now
   if (stage.kind == Stage::Kind::Static) {
     cs.capture_offsets(stage.engage);

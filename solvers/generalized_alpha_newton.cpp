@@ -119,7 +119,7 @@ void GeneralizedAlpha::residual(System& sys, const std::vector<double>& y, doubl
   sys.add_added_mass_times(vd1_.data(), r.data());  // fluid added mass (Morison)
   if (m_) {
     ConstraintSolver* cs = sys.constraint_solver();
-    cs->evaluate(EvalContext(t1, sys.workspace().kin.data()));
+    cs->evaluate(sys.context(t1));
     cs->transpose_times(x_.data() + nu_, gt_.data());
     for (int i = 0; i < nu_; ++i) r[i] += gt_[i];
     const double s = 1 / (beta_ * h * h);
@@ -313,7 +313,7 @@ bool GeneralizedAlpha::constraints_met(System& sys, const std::vector<double>& y
   set_state(sys, ytrial_, y, h);
   sys.update_kinematics(t1, ytrial_.data());
   ConstraintSolver* cs = sys.constraint_solver();
-  cs->evaluate(EvalContext(t1, sys.workspace().kin.data()));
+  cs->evaluate(sys.context(t1));
   double phi = 0;
   for (int k = 0; k < m_; ++k)
     phi = std::max(phi, cs->row_enabled(k) ? std::abs(cs->row_data()[k].phi) : std::abs(x_[nu_ + k]) * beta_ * h * h);

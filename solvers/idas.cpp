@@ -129,7 +129,7 @@ std::string project_start(System& sys, double t, double* y) {
   double last = HUGE_VAL;
   for (int it = 0; it < 25; ++it) {
     sys.update_kinematics(t, y);
-    cs->evaluate(EvalContext(t, sys.workspace().kin.data()));
+    cs->evaluate(sys.context(t));
     const double phi = cs->max_abs_phi();
     if (phi <= tol || phi >= last) break;  // closed, or at the round-off level
     last = phi;
@@ -138,7 +138,7 @@ std::string project_start(System& sys, double t, double* y) {
     sys.displace(y, du.data(), 1.0);
   }
   sys.update_kinematics(t, y);
-  cs->evaluate(EvalContext(t, sys.workspace().kin.data()));
+  cs->evaluate(sys.context(t));
   sys.get_velocities(y, u.data());
   cs->velocity_residual(u.data(), r.data());
   if (!cs->correction(r.data(), du.data())) return "the constraint equations are singular at the start";
@@ -402,7 +402,7 @@ class Idas : public Integrator {
     if (ConstraintSolver* cs = sys.constraint_solver()) {
       cs->unlatch();
       sys.update_kinematics(t0, y.data());
-      cs->latch(EvalContext(t0, sys.workspace().kin.data()));
+      cs->latch(sys.context(t0));
     }
     return start(run, sys, y, t0, t1, rtol_, atol_, max_step_) && run.check(IDASetStopTime(run.mem, t_end), "stop time");
   }

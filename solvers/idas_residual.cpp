@@ -152,7 +152,7 @@ bool GglResidual::residual(double t, const double* Y, const double* Yp, double* 
   const double* lam = Y + ns_;
   const double* mu = Y + ns_ + m_;
   if (m_) {
-    cs_->evaluate(EvalContext(t, sys_.workspace().kin.data()));
+    cs_->evaluate(sys_.context(t));
     cs_->transpose_times(lam, gl_.data());
     cs_->transpose_times(mu, gm_.data());
   }

@@ -141,7 +141,7 @@ void StaticNewton::residual(System& sys, const std::vector<double>& y, double t,
   const int nu = sys.velocity_size();
   sys.static_forces(t, y.data(), r.data());
   if (ConstraintSolver* cs = sys.constraint_solver()) {
-    cs->evaluate(EvalContext(t, sys.workspace().kin.data()));
+    cs->evaluate(sys.context(t));
     gt_.resize(nu);
     cs->transpose_times(lambda.data(), gt_.data());
     for (int i = 0; i < nu; ++i) r[i] -= gt_[i];

@@ -6,7 +6,8 @@
 // Each element carries a Morison cylinder (drag, inertia, added mass,
 // buoyancy of its wet part) and, with seabed_contact, seabed points at its
 // ends. Ends are free or joined (spherical, fixed) to a body, or the last
-// end is paid out through a guide (guide.hpp). With section.plasticity the
+// end is paid out through a guide (guide.hpp) or wound on a reel
+// (reel_winding.hpp). With section.plasticity the
 // bending moment of each SDE comes from the pipe wall's fibres, elastic-plastic
 // with kinematic hardening (pipe_plasticity.hpp); their plastic strains are
 // the line's history variables.
@@ -18,6 +19,7 @@
 #include "modules/line/catenary.hpp"
 #include "modules/line/guide.hpp"
 #include "modules/line/line_common.hpp"
+#include "modules/line/reel_winding.hpp"
 #include "modules/line/section.hpp"
 #include "modules/modules.hpp"
 
@@ -37,24 +39,29 @@ class Line : public ForceElement {
   int outboard = 0, stored = 0;       // elements outside the guide at the start, and held in it
   double spacing = 1;                 // of stored elements (guide.hpp)
   Payout payout;
+  bool on_reel = false;  // the stored elements are wound on a reel, not held in a guide
+  ReelWinding reel;
+  int reel_history() const { return on_reel ? 2 : 0; }  // the reel's angle, before the fibres
 
-  // The element in the guide at time t (the first still held); -1 without a guide.
-  int in_guide(double t) const {
+  // The element in the guide (or the first still on the reel); -1 without either.
+  int in_guide(const EvalContext& ctx) const {
     if (stored == 0) return -1;
-    const int released = guide_released(payout.at(t).value, l, spacing);
+    if (on_reel) return outboard + reel.released(ctx);
+    const int released = guide_released(payout.at(ctx.t).value, l, spacing);
     return outboard + std::min(released, stored - 1);
   }
 
   int sdes() const { return int(elems.size()) - 1; }
   // Paid out past the stored pipe (guide.hpp): the run stops.
   std::string fault(const EvalContext& ctx) const override {
+    if (on_reel) return reel.fault(ctx, name);
     return stored ? guide_overrun(name, payout, stored, l, spacing, ctx.t) : std::string();
   }
 
   // The plastic strains of SDE k's fibres as last committed (a virgin pipe
   // where the context carries no history: drawing, a bare evaluation).
   const double* committed(const EvalContext& ctx, int k) const {
-    return ctx.history ? ctx.history + history_offset + k * sec.plasticity.fibres() : zeros.data();
+    return ctx.history ? ctx.history + history_offset + reel_history() + k * sec.plasticity.fibres() : zeros.data();
   }
   // The SDE's bending moment (on element j, element i's axes: y, z) and its
   // derivative by theta: elastic -K theta, or the fibres' -m(theta / l).
@@ -71,10 +78,17 @@ class Line : public ForceElement {
     M.y() = -ms[0], M.z() = -ms[1];
     dM /= -l;
   }
-  // History: the plastic strain of every fibre of every SDE (none when elastic).
-  int history_size() const override { return sec.plastic ? sdes() * sec.plasticity.fibres() : 0; }
-  void init_history(const EvalContext&, double* h) const override { std::fill(h, h + history_size(), 0.0); }
+  // History: the reel's angle (on a reel), then the plastic strain of every
+  // fibre of every SDE (none when elastic).
+  int history_size() const override { return reel_history() + (sec.plastic ? sdes() * sec.plasticity.fibres() : 0); }
+  void init_history(const EvalContext& ctx, double* h) const override {
+    std::fill(h, h + history_size(), 0.0);
+    if (on_reel) reel.init(ctx, h);
+  }
   void commit(const EvalContext& ctx, double* h) const override {
+    if (on_reel) reel.commit(ctx, h);
+    if (!sec.plastic) return;
+    h += reel_history();
     for (int k = 0; k < sdes(); ++k) {
       const PointRef pa{elems[k], Vec3(0.5 * l, 0, 0)}, pb{elems[k + 1], Vec3(-0.5 * l, 0, 0)};
       Vec3 M;
@@ -94,7 +108,7 @@ class Line : public ForceElement {
     double* kappa_p = out + 5 * n;  // with plasticity only
     double td_s = -1;
     Vec3 td_x = Vec3::Zero();
-    const int g = in_guide(ctx.t);
+    const int g = in_guide(ctx);
     Vec3 guide_force = Vec3::Zero();
     for (int k = 0; k < n; ++k) {
       const int i = elems[k], j = elems[k + 1];
@@ -126,7 +140,7 @@ class Line : public ForceElement {
     double* rest = out + (sec.plastic ? 6 : 5) * n;
     // Pay-out: chi, elements outside the guide, and the load of the outboard
     // pipe on the element in the guide (the SDE just outside S).
-    rest[4] = stored ? payout.at(ctx.t).value : 0.0;
+    rest[4] = on_reel ? reel.link.radius * reel.turn(ctx) : stored ? payout.at(ctx.t).value : 0.0;
     rest[5] = g < 0 ? double(elems.size()) : double(g);
     for (int q = 0; q < 4; ++q) rest[6 + q] = 0;
     if (g > 0) {
@@ -184,10 +198,13 @@ class Line : public ForceElement {
     c.insert(c.end(), {
             {"touchdown_arc_length", 1, "m", "arc length from the first end of the seabed contact nearest the last end (-1: none)"},
             {"touchdown_position", 3, "m", "position of that point"},
-            {"paid_out", 1, "m", "pay-out through the guide: paid-out length chi (0 without a guide)"},
-            {"elements_out", 1, "", "elements outside the guide (all N without a guide)"},
-            {"guide_force", 3, "N", "force of the outboard line on the element in the guide at S, world (0 without a guide)"},
-            {"guide_tension", 1, "N", "effective tension at S, just outside the guide (0 without a guide)"}});
+            {"paid_out", 1, "m", "pay-out through the guide: paid-out length chi; on a reel: the winding radius "
+             "times the reel's turn (0 without either)"},
+            {"elements_out", 1, "", "elements outside the guide or off the reel (all N without either)"},
+            {"guide_force", 3, "N", "force of the outboard line on the element in the guide at S (on a reel: the "
+             "first element still on it), world (0 without either)"},
+            {"guide_tension", 1, "N", "effective tension at S, just outside the guide (on a reel: at the take-off "
+             "point; 0 without either)"}});
     return c;
   }
   std::vector<int> bodies() const override { return elems; }
@@ -396,7 +413,12 @@ void build(const ParamReader& r, ModelBuilder& b) {
   const GuideSetup guide = r.has("payout") ? setup_guide(r, ends, b, nodes, l) : GuideSetup{};
   if (r.has("payout") && guide.stored == 0) return;  // reported
   for (int j = 0; j < guide.stored; ++j) nodes.push_back(nodes[N] + guide.out * (-(j + 1) * l));
-  const int total = N + guide.stored;
+  const ReelSetup reel = r.has("reel") ? setup_reel(r, ends, b, nodes, frame_along(nodes[N] - nodes[N - 1]), l)
+                                       : ReelSetup{};
+  if (r.has("reel") && !reel.ok) return;  // reported
+  nodes.insert(nodes.end(), reel.nodes.begin(), reel.nodes.end());
+  const int stored = reel.ok ? reel.winding.stored : guide.stored;
+  const int total = N + stored;
   auto line = std::make_unique<Line>();
   line->name = name;
   line->type = "line";
@@ -405,8 +427,11 @@ void build(const ParamReader& r, ModelBuilder& b) {
   line->sec = sec;
   line->zeros.assign(sec.plastic ? sec.plasticity.fibres() : 0, 0.0);
   line->outboard = N;
-  line->stored = guide.stored;
+  line->stored = stored;
   line->payout = guide.payout;
+  line->on_reel = reel.ok;
+  line->reel = reel.winding;
+  line->reel.link.owner = line.get();
   line->spacing = l * (1 + guide.pretension / sec.EA);
   line->rho_g = env.water_density * b.model().gravity.norm();
   line->water_level = env.water_level;
@@ -433,8 +458,8 @@ void build(const ParamReader& r, ModelBuilder& b) {
     body.inertia = Vec3(Ip, It, It).asDiagonal();
     body.inertia_inv = body.inertia.inverse();
     body.position = 0.5 * (nodes[i] + nodes[i + 1]);
-    if (i >= N) body.position = guide.S_world - guide.out * (0.5 * l + (i - N) * line->spacing);  // stretched by T0
-    body.orientation = frame_along(nodes[i + 1] - nodes[i]);
+    if (i >= N && !reel.ok) body.position = guide.S_world - guide.out * (0.5 * l + (i - N) * line->spacing);  // stretched by T0
+    body.orientation = i >= N && reel.ok ? reel.frames[i - N] : frame_along(nodes[i + 1] - nodes[i]);
     line->elems.push_back(int(b.model().bodies.size()));
     b.add_body(std::move(body));
   }
@@ -462,6 +487,8 @@ void build(const ParamReader& r, ModelBuilder& b) {
   }
   const int first = line->elems.front(), last = line->elems.back();
   for (int j = 0; j < guide.stored; ++j) add_guide_hold(b, guide, name, j, line->elems[N + j], l, line->spacing);
+  if (reel.ok)
+    add_reel_holds(b, reel, &line->reel, name, std::vector<int>(line->elems.begin() + N, line->elems.end()));
   b.add_force(std::move(line));
   add_end(ends.sub("first"), b, name + ".end_first", first, Vec3(-0.5 * l, 0, 0), nodes.front());
   add_end(ends.sub("last"), b, name + ".end_last", last, Vec3(0.5 * l, 0, 0), nodes.back());
@@ -508,7 +535,9 @@ void register_line(Registry& reg) {
           param("motion", PType::MotionName, "scalar motion giving the paid-out length chi(t)").u("m"),
           param("pretension", PType::Number, "tension T0 the stored pipe carries (its elements are spaced l (1 + T0/EA)), "
                 "so that the SDE behind S takes it over when an element lets go; e.g. the static tension at S")
-              .u("N").ge(0).def(0.0)})};
+              .u("N").ge(0).def(0.0)}),
+      param("reel", PType::Object, "the last end wound on a reel (seed 9.3.3): stored elements lie on the reel as "
+            "chords of the winding circle, held by the reel until its turn unwinds them").with(reel_fields())};
   Line doc;
   doc.documenting = true;
   t.outputs = doc.channels();
