@@ -2,7 +2,7 @@
 # Built as a shared library so plugins link against the same registry API.
 add_library(offdyn_engine SHARED
   math.cpp diagnostics.cpp source_map.cpp expression.cpp params.cpp registry.cpp
-  model.cpp model_builder.cpp constraint.cpp constraint_solver.cpp scene.cpp case_patch.cpp pattern.cpp stages.cpp compare.cpp jacobian.cpp local_jacobian.cpp stability.cpp system.cpp system_stage.cpp runner.cpp ranges.cpp plugin.cpp sum_channels.cpp redundant_rows.cpp planar.cpp checkpoint.cpp
+  model.cpp model_builder.cpp constraint.cpp constraint_solver.cpp scene.cpp case_patch.cpp pattern.cpp stages.cpp compare.cpp jacobian.cpp local_jacobian.cpp stability.cpp system.cpp system_stage.cpp runner.cpp ranges.cpp events.cpp plugin.cpp sum_channels.cpp redundant_rows.cpp planar.cpp checkpoint.cpp
   motions/harmonic_motion.cpp motions/expr_motion.cpp motions/table_motion.cpp)
 target_include_directories(offdyn_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(offdyn_engine PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json SuiteSparse::cholmod

@@ -72,6 +72,19 @@ struct VtkSettings {
   int points[2] = {41, 41};  // grid points along x and y
 };
 
+// One threshold detector of output.events (engine/events.hpp): an episode
+// begins where the column crosses `threshold` and ends where it is back past
+// `clear` (hysteresis); `rate`: the condition is on the column's time
+// derivative estimated from consecutive output samples.
+struct EventSpec {
+  enum class Kind { Below, Above } kind = Kind::Below;
+  bool rate = false;
+  std::string name, column;  // the detector's name; the output column it watches
+  int channel = -1;          // into Model::channels
+  int component = 0;         // of that channel
+  double threshold = 0, clear = 0, min_duration = 0;
+};
+
 struct Model {
   std::string name;
   Vec3 gravity{0, 0, -9.81};
@@ -101,6 +114,7 @@ struct Model {
   double divergence_limit = 1e8;
   std::vector<double> range_times;  // snapshots in ranges.csv (see ForceElement::range_abscissa)
   VtkSettings vtk;
+  std::vector<EventSpec> events;  // output.events
   // What the build chose for the user where the scene left it open (a slack
   // line's sagging start, ...): printed on stderr and kept in summary.json.
   std::vector<std::string> notes;

@@ -21,6 +21,7 @@
 
 #include "engine/checkpoint.hpp"
 #include "engine/column_stats.hpp"
+#include "engine/events.hpp"
 #include "engine/hdf5_results.hpp"
 #include "engine/vtk_series.hpp"
 #include "engine/integrator.hpp"
@@ -81,7 +82,7 @@ class ResultWriter : public OutputSink {
   // that many bytes (the rows up to its checkpoint) and continued.
   ResultWriter(System& sys, const std::filesystem::path& dir, Progress& progress, RangeRecorder& ranges,
                bool csv = true, RowObserver* observer = nullptr, long long resume_bytes = -1)
-      : sys_(sys), progress_(progress), ranges_(ranges), csv_on_(csv), observer_(observer) {
+      : sys_(sys), progress_(progress), ranges_(ranges), csv_on_(csv), observer_(observer), events_(sys.model()) {
     const Model& m = sys.model();
     // Columns in the order the user listed them (a channel or one column of it).
     std::vector<std::pair<const Channel*, int>> picks;  // column -1: all of them
@@ -97,6 +98,9 @@ class ResultWriter : public OutputSink {
     std::map<const Channel*, int> offset;  // of each sampled channel in row_
     for (const auto& [c, col] : picks)
       if (!offset.count(c)) offset[c] = int(all_columns_), channels_.push_back(c), all_columns_ += c->size;
+    for (const Channel* c : events_.channels())  // output.events: sampled whether written or not
+      if (!offset.count(c)) offset[c] = int(all_columns_), channels_.push_back(c), all_columns_ += c->size;
+    events_.bind([&](const Channel* c) { return offset[c]; });
     for (const auto& [c, col] : picks) {
       const auto cols = column_names(*c);
       for (int j = 0; j < c->size; ++j)
@@ -126,6 +130,7 @@ class ResultWriter : public OutputSink {
 
   void sample(double t, const double* y) override {
     sys_.sample(t, y, channels_, row_.data());
+    events_.observe(t, row_.data());
     if (!ranges_.empty()) ranges_.observe(t, sys_.workspace().outputs.data(), sys_.model().output_dt);
     if (vtk_) vtk_->sample(t, sys_);
     for (std::size_t j = 0; j < keep_.size(); ++j) {
@@ -155,6 +160,7 @@ class ResultWriter : public OutputSink {
   }
   Hdf5Results* hdf5() { return h5_.get(); }
   VtkSeries* vtk() { return vtk_.get(); }
+  EventDetectors& events() { return events_; }
   const std::vector<std::string>& names() const { return names_; }
   const std::vector<std::string>& units() const { return units_; }
 
@@ -164,7 +170,7 @@ class ResultWriter : public OutputSink {
     nlohmann::json stats = nlohmann::json::array();
     for (const auto& c : stats_) stats.push_back(c.state());
     return {{"rows", rows_}, {"csv_bytes", csv_on_ ? (long long)csv_.tellp() : 0LL}, {"columns", names_},
-            {"stats", stats}, {"static", static_}};
+            {"stats", stats}, {"static", static_}, {"events", events_.state()}};
   }
   bool restore(const nlohmann::json& s) {
     try {
@@ -175,6 +181,7 @@ class ResultWriter : public OutputSink {
       if (stats.size() != stats_.size() || static_.size() != names_.size()) return false;
       for (std::size_t j = 0; j < stats_.size(); ++j)
         if (!stats_[j].restore(stats[j].get<std::vector<double>>())) return false;
+      if (!events_.restore(s.at("events"))) return false;
     } catch (const nlohmann::json::exception&) {
       return false;
     }
@@ -224,6 +231,7 @@ class ResultWriter : public OutputSink {
   std::ofstream csv_;
   Clock::time_point last_flush_;
   long rows_ = 0;
+  EventDetectors events_;  // output.events, on the rows of the dynamic stages
 };
 
 // static.json: every column of every channel at the equilibrium (also into results.h5).
@@ -462,6 +470,7 @@ int run_model(const Model& model, const RunOptions& opt) {
     }
   });
   run_stages(model, sys, y, t, writer, [&](const Stage& st, const StageOutcome& o) {
+    writer.events().stage_break();
     wall_limit = wall_limit || o.wall_limit;
     if (o.interrupted) {
       code = kExitInterrupted, failure = o.message, interrupted_at = o.t_end;
@@ -528,7 +537,7 @@ int run_model(const Model& model, const RunOptions& opt) {
   }, opt.strict, opt.max_wall, model.checkpoint_every > 0 ? &checkpoints : nullptr, opt.resume ? &resume_point : nullptr);
   const bool interrupted = code == kExitInterrupted;
   // Statics only: one row at the equilibrium (not where a stop left y: mid-step).
-  if (writer.rows() == 0 && !interrupted) writer.sample(t, y.data());
+  if (writer.rows() == 0 && !interrupted) writer.events().stop(), writer.sample(t, y.data());
   writer.close();
   if (!ranges.empty()) {
     if (!interrupted && (model.stages.empty() || model.stages.back().kind == Stage::Kind::Dynamic)) {
@@ -561,6 +570,7 @@ int run_model(const Model& model, const RunOptions& opt) {
     dof["planar_rows"] = freedoms.planar_rows;
   }
   summary["model"] = dof;
+  if (!writer.events().empty()) summary["events"] = writer.events().summary();
   nlohmann::json files = nlohmann::json::array();  // what the run wrote besides summary.json (static.json aside)
   if (opt.csv) files.push_back("timeseries.csv");
   if (opt.csv && !ranges.empty()) files.push_back("ranges.csv");
@@ -584,6 +594,7 @@ int run_model(const Model& model, const RunOptions& opt) {
               << "in summary.json are null), first '" << bad.front() << "'\n";
   }
   std::ofstream(opt.out_dir / "summary.json") << summary.dump(2) << '\n';
+  for (const auto& line : writer.events().report_lines()) log << "offdyn: " << line << '\n';
   if (interrupted) {
     log << "offdyn: " << failure << " (" << signal_name(stop_signal()) << "); results up to then are in "
               << opt.out_dir.string() << "/\n";

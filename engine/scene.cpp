@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/checkpoint.hpp"
+#include "engine/events.hpp"
 #include "engine/integrator.hpp"
 #include "engine/model_builder.hpp"
 #include "engine/planar.hpp"
@@ -72,7 +73,9 @@ const std::vector<ParamSpec>& top_level_specs() {
                 "many simulated seconds, and where a stop ends the run, for `offdyn run --resume`; solvers rk4, "
                 "dopri5, generalized_alpha; timeseries.csv output only").u("s").gt(0),
           param("sums", PType::Object, "channel name -> the element channels it adds up, component by component "
-                "('*' matches any characters): {\"leg1.force\": [\"leg1_support.force\", \"leg1_lift.force\"]}")}),
+                "('*' matches any characters): {\"leg1.force\": [\"leg1_support.force\", \"leg1_lift.force\"]}"),
+          param("events", PType::ObjectList, "threshold detectors on output columns, reported in summary.json "
+                "(see docs/scene-format.md, Output)").with(event_fields())}),
       param("cases", PType::Object, "case name -> JSON merge patch (RFC 7386) of this scene"),
       param("constraints", PType::Object, "how the explicit solvers keep joints closed").with({
           param("baumgarte_alpha", PType::Number, "Baumgarte velocity term").u("1/s").ge(0).def(0.0),
@@ -533,6 +536,7 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
       model->output_channels.push_back(name);
     }
   }
+  read_events(*model, out, [&b](const std::string& n) { return b.failed(n); });
   if (!diag.ok()) return nullptr;
   return model;
 }

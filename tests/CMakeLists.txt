@@ -9,7 +9,7 @@ target_compile_definitions(offdyn_test_util PUBLIC
   OFFDYN_PLUGIN_SO="$<TARGET_FILE:offdyn_example_plugin>")
 
 # One executable per area keeps rebuilds small on a 2-core machine.
-foreach(t loader elements motions solvers verification registry cli joints statics sea hydro lines beam staging jacobians ga_adaptive stable_statics andrews authoring locks contact_friction sheaves tutorial robustness crane gantry checkpoint plasticity planar roller slay)
+foreach(t loader elements motions solvers verification registry cli joints statics sea hydro lines beam staging jacobians ga_adaptive stable_statics andrews authoring locks contact_friction sheaves tutorial robustness crane gantry checkpoint plasticity planar roller slay events)
   add_executable(test_${t} test_${t}.cpp)
   target_link_libraries(test_${t} PRIVATE offdyn_test_util GTest::gtest_main)
   gtest_discover_tests(test_${t} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
@@ -27,6 +27,7 @@ add_dependencies(test_post offdyn)
 add_dependencies(test_robustness offdyn)
 add_dependencies(test_checkpoint offdyn)
 add_dependencies(test_roller offdyn)
+add_dependencies(test_events offdyn)
 # The result formats read back with VTK's and HDF5's own readers, where the build has them.
 add_executable(test_results test_results.cpp)
 target_link_libraries(test_results PRIVATE offdyn_test_util GTest::gtest_main)
