@@ -273,6 +273,7 @@ nlohmann::json EventDetectors::state() const {
 }
 
 bool EventDetectors::restore(const nlohmann::json& s) {
+  if (s.is_null()) return dets_.empty();  // a checkpoint without them (of a build before output.events)
   try {
     const auto& list = s.at("detectors");
     if (list.size() != dets_.size()) return false;

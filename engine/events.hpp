@@ -55,7 +55,7 @@ class EventDetectors {
   // "event slack: 2 episodes, first at 12.3 s (E.tension below 1000)", one per detector that saw any.
   std::vector<std::string> report_lines() const;
   // Checkpoints: what the detectors have taken in; restore() is false where
-  // the state is not of these detectors.
+  // the state is not of these detectors (null: none, right for no detectors).
   nlohmann::json state() const;
   bool restore(const nlohmann::json& s);
 

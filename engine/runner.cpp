@@ -181,7 +181,7 @@ class ResultWriter : public OutputSink {
       if (stats.size() != stats_.size() || static_.size() != names_.size()) return false;
       for (std::size_t j = 0; j < stats_.size(); ++j)
         if (!stats_[j].restore(stats[j].get<std::vector<double>>())) return false;
-      if (!events_.restore(s.at("events"))) return false;
+      if (!events_.restore(s.value("events", nlohmann::json()))) return false;
     } catch (const nlohmann::json::exception&) {
       return false;
     }

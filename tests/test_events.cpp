@@ -303,6 +303,30 @@ TEST(Events, StaticStagesAreNotEvaluatedAndAFailedRunKeepsItsEvents) {
   EXPECT_NEAR(low["first"].get<double>(), kPi / 3 / kW, interpolation_bound(kA * kW * kW, kA * kW * std::sin(kPi / 3)));
 }
 
+TEST(Events, NothingReachesAcrossAStaticStage) {
+  // 0.3 s of the oscillator, a static stage of "time" 0.2 s (the next stage
+  // starts at t = 0.5 s, at the equilibrium x = 0, at rest), 0.3 s more at rest.
+  // Across the static stage x goes from A cos(3) = -0.099 m to 0 in 0.2 s of
+  // time: a "rate" of +0.49 m/s no dynamics made, and within stage 1 the rate
+  // stays below 0.05 (sin(w t) < -0.05 only from 0.319 s). "neg" (x below
+  // -0.05, from 2 pi/3 / w) is open at the static stage and ends at the first
+  // sample after it: nothing is known between, so no interpolation.
+  const Outcome o = run(oscillator(R"([
+      { "name": "jump", "channel": "m.position.x", "rate_above": 0.05 },
+      { "name": "neg", "channel": "m.position.x", "below": -0.05 } ])", {0.3}, "",
+                                   R"(, { "type": "static", "time": 0.2 },
+                                        { "type": "dynamic", "t_end": 0.3, "solver": { "type": "rk4", "dt": 1e-3 } })"),
+                        "across");
+  ASSERT_EQ(o.code, 0) << o.log;
+  EXPECT_EQ(o.summary["events"]["jump"]["count"], 0) << o.summary["events"].dump(2);
+  const json& neg = o.summary["events"]["neg"];
+  ASSERT_EQ(neg["count"], 1) << neg.dump(2);
+  EXPECT_NEAR(neg["episodes"][0]["start"].get<double>(), 2 * kPi / 3 / kW,
+              interpolation_bound(kA * kW * kW, kA * kW * std::sin(2 * kPi / 3)));
+  EXPECT_NEAR(neg["episodes"][0]["end"].get<double>(), 0.5, 1e-12);
+  EXPECT_EQ(neg["samples"], 31 + 31);
+}
+
 TEST(Events, BadDetectorsAreErrorsAtTheirKeys) {
   auto errors = [](const std::string& events) { return test::compile_errors(oscillator(events)); };
   std::string e = errors(R"([ { "name": "a", "channel": "m.positon.x", "below": 1 } ])");

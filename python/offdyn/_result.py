@@ -53,6 +53,13 @@ class Result:
         """Unit of each channel (summary.json's "units")."""
         return dict(self.summary.get("units", {}))
 
+    @property
+    def events(self) -> Dict[str, Any]:
+        """The episodes of output.events by event name (summary.json's "events";
+        {} for a scene without them): each with "count", "first",
+        "total_duration" and "episodes" ({"start", "end", "extreme", ...})."""
+        return dict(self.summary.get("events", {}))
+
     # --- the time series --------------------------------------------------
     def __getitem__(self, name: str):
         """A column ("hoist.tension", "load.position.z") as a numpy array without

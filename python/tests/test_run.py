@@ -171,3 +171,24 @@ def test_the_gil_is_released_during_a_run(hook_dict):
     t.join()
     # a Python thread holding the GIL for the whole run would leave the counter still
     assert during > 1000 * wall, (during, wall)
+
+
+def test_events_are_in_the_result():
+    """output.events through the Python run: x = 0.1 cos(10 t) goes below
+    0.05 m at w t = pi/3 + 2 pi n; the second episode is still going on at
+    t_end = 1 s. The times are interpolated between output samples, good to
+    1.6e-4 s here (tests/test_events.cpp derives the bound)."""
+    scene = offdyn.load({
+        "gravity": [0, 0, 0],
+        "bodies": [{"name": "m", "type": "point_mass", "mass": 2, "position": [0.1, 0, 0]}],
+        "forces": [{"name": "k", "type": "spring_damper", "from": [-1, 0, 0], "to": "m", "stiffness": 200,
+                    "free_length": 1}],
+        "analysis": [{"type": "dynamic", "t_end": 1.0, "solver": {"type": "rk4", "dt": 1e-3}}],
+        "output": {"dt": 0.01, "channels": ["k.tension"],
+                   "events": [{"name": "low", "channel": "m.position.x", "below": 0.05}]}})
+    r = scene.run()
+    low = r.events["low"]
+    assert low["count"] == 2 and low["episodes"][1]["open"] and low["episodes"][1]["end"] is None
+    assert abs(low["first"] - math.pi / 30) < 1.6e-4
+    assert "event low: 2 episodes" in r.log
+    assert offdyn.load(CRANE).run(t_end=0.01).events == {}
