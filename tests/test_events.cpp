@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/checkpoint.hpp"
+#include "engine/events.hpp"
 #include "engine/runner.hpp"
 #include "engine/stages.hpp"
 #include "tests/test_util.hpp"
@@ -362,6 +363,36 @@ TEST(Events, BadDetectorsAreErrorsAtTheirKeys) {
   const std::string line = std::to_string(1 + std::count(text.begin(), text.begin() + at, '\n'));
   EXPECT_NE(r.err.find(file + ":" + line + ":"), std::string::npos) << r.err;  // the line of the channel
   EXPECT_NE(r.err.find("/output/events/0/channel"), std::string::npos) << r.err;
+}
+
+// The detectors on their own, on a square wave (0, then 1, ... one sample
+// each): 1250 episodes of "below 0.5", of which 1000 are kept, the count
+// exact; a copy restored from the state halfway goes on to the same summary.
+TEST(Events, ManyEpisodesAreCountedAndTheFirstThousandKept) {
+  Model m;
+  m.channels.push_back({"w.value", 1, "-", Channel::Source::Element, 0});
+  EventSpec spec;
+  spec.name = "low", spec.column = "w.value", spec.channel = 0, spec.threshold = spec.clear = 0.5;
+  m.events.push_back(spec);
+  EventDetectors a(m), b(m);
+  for (EventDetectors* d : {&a, &b}) d->bind([](const Channel*) { return 0; });
+  for (int i = 0; i < 2500; ++i) {
+    const double v = i % 2;
+    a.observe(i * 0.1, &v);
+    if (i == 1234) ASSERT_TRUE(b.restore(a.state()));
+    if (i > 1234) b.observe(i * 0.1, &v);
+  }
+  const json s = a.summary()["low"];
+  EXPECT_EQ(s["count"], 1250);
+  EXPECT_EQ(s["episodes"].size(), EventDetectors::kMaxEpisodes);
+  EXPECT_EQ(s["truncated"], true);
+  // Each from its sample (the first: there is none before) to halfway to the next.
+  EXPECT_EQ(s["episodes"][0]["start"], 0.0);
+  EXPECT_NEAR(s["episodes"][1]["start"].get<double>(), 0.15, 1e-12);
+  EXPECT_NEAR(s["episodes"][1]["end"].get<double>(), 0.25, 1e-12);
+  EXPECT_NEAR(s["total_duration"].get<double>(), 0.05 + 1249 * 0.1, 1e-9);
+  EXPECT_TRUE(a.summary() == b.summary());
+  EXPECT_FALSE(b.restore(json::object()));  // not a state of these detectors
 }
 
 // Stops the run (as Ctrl-C does) when the n-th row is written.
