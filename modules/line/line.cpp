@@ -41,7 +41,7 @@ class Line : public ForceElement {
   Payout payout;
   bool on_reel = false;  // the stored elements are wound on a reel, not held in a guide
   ReelWinding reel;
-  int reel_history() const { return on_reel ? 2 : 0; }  // the reel's angle, before the fibres
+  int reel_history() const { return on_reel ? ReelWinding::kHistory : 0; }  // the reel's turn, before the fibres
 
   // The element in the guide (or the first still on the reel); -1 without either.
   int in_guide(const EvalContext& ctx) const {

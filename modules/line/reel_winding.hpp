@@ -12,8 +12,13 @@
 // chord; the last stored element is never let go, and a reel turned past it
 // stops the run (the stored pipe is used up). The release reads the
 // committed angle only, so it happens at a step's end, never inside a step
-// or a Newton iteration.
+// or a Newton iteration. An element once let go stays free (the release
+// follows the largest committed turn): a reel turned back winds the free
+// pipe's end round after it through the SDE, unheld, which is a fair model
+// while the turn back stays within an element or so (the reel's surface is
+// not a contact).
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -29,13 +34,14 @@ struct ReelWinding {
   int sense = 1;        // +1: unwinding turns the reel positively about the axis
   int stored = 0;       // elements on the reel at the start
   double delta = 0;     // angle of one chord at the winding radius
-  int history_index = 0;  // where the angle's two history values sit in the line's history
+  int history_index = 0;  // where the angle's three history values sit in the line's history
+  static constexpr int kHistory = 3;  // the turn over all turns, the raw angle, the largest turn so far
 
-  // The reel's turn in the unwinding sense since the start: from the last
-  // commit (release decisions) or at the present state (outputs).
+  // The largest turn in the unwinding sense at the last commit (what the
+  // releases follow), or at the present state without a history.
   double committed_turn(const EvalContext& ctx) const {
     if (!ctx.history) return sense * link.raw_angle(ctx);
-    return sense * ctx.history[link.owner->history_offset + history_index];
+    return ctx.history[link.owner->history_offset + history_index + 2];
   }
   double turn(const EvalContext& ctx) const {
     if (!ctx.history) return sense * link.raw_angle(ctx);
@@ -50,10 +56,10 @@ struct ReelWinding {
   }
   // The turn at which the stored pipe is used up (the last element's far end at the take-off point).
   double capacity() const { return stored * delta; }
-  void init(const EvalContext& ctx, double* h) const { h[0] = 0, h[1] = link.raw_angle(ctx); }
+  void init(const EvalContext& ctx, double* h) const { h[0] = 0, h[1] = link.raw_angle(ctx), h[2] = 0; }
   void commit(const EvalContext& ctx, double* h) const {
     const double a = h[0] + DrumLink::wrap(link.raw_angle(ctx) - h[1]);
-    h[0] = a, h[1] = link.raw_angle(ctx);
+    h[0] = a, h[1] = link.raw_angle(ctx), h[2] = std::max(h[2], sense * a);
   }
   // Empty, or why the run must stop: the stored pipe used up, or a turn too
   // large within one step to be counted.
