@@ -16,6 +16,7 @@
 #include "engine/scene.hpp"
 #include "post/launch.hpp"
 #include "engine/stages.hpp"
+#include "study/surrogate.hpp"
 #include "study/sweep.hpp"
 
 using namespace offdyn;
@@ -262,6 +263,21 @@ int run_cli(int argc, char** argv) {
   limits->add_option("--tol", st_l.tol, "bisection stops when the bracket is this narrow (default (HI-LO)/64)")
       ->check(CLI::PositiveNumber);
 
+  // surrogate train: a network from static samples of the scene (study/surrogate.hpp, docs/surrogate.md).
+  auto* surrogate = app.add_subcommand("surrogate", "neural-network surrogates of quasi-static forces");
+  surrogate->require_subcommand(1);
+  auto* train = surrogate->add_subcommand("train", "sample the scene's statics over its surrogate_training block and "
+                                          "train a network: net.json and samples.csv beside it");
+  Common sur_c;
+  study::SurrogateOptions sur_o;
+  add_common(train, sur_c);
+  train->add_option("--out", sur_o.out, "the network file to write (samples.csv goes beside it)")->required();
+  train->add_option("--samples", sur_o.samples, "static runs (default: the block's samples)")->check(CLI::PositiveNumber);
+  train->add_option("--hidden", sur_o.hidden, "hidden layer widths, e.g. 16,16 (default: the block's)")
+      ->delimiter(',')->check(CLI::Range(1, 128));
+  train->add_option("--seed", sur_o.seed, "seed of the sampling and training (default: the block's)")->check(CLI::NonNegativeNumber);
+  train->add_flag("--quiet,-q", sur_o.quiet, "no progress report");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -383,6 +399,14 @@ int run_cli(int argc, char** argv) {
                                   : std::filesystem::path(st_out);
     install_stop_handlers();
     return *sweep ? study::sweep_command(reg, scene, st_o) : study::limits_command(reg, scene, st_o, st_l);
+  }
+
+  if (*train) {
+    if (!load_plugins(sur_c.plugins, reg)) return kInvalid;
+    SceneFile scene;
+    if (!open_scene(sur_c, reg, scene)) return kInvalid;
+    sur_o.scene_arg = sur_c.scene, sur_o.case_name = sur_c.case_name;
+    return study::surrogate_train_command(reg, scene, sur_o, std::cout, std::cerr);
   }
 
   // run

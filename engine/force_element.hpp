@@ -200,6 +200,14 @@ class ForceElement {
   // limit, so that it slides), else empty. run_stages adds it to a converged
   // stage's notes and to a failed stage's message.
   virtual std::string static_note(const EvalContext& ctx) const { return {}; }
+  // A doubtful result that does not stop the run (a surrogate network
+  // evaluated outside the range it was trained on): (topic, message) pairs
+  // from the element's history as last committed and the state of ctx (in a
+  // static stage, ctx.stage_start set: its equilibrium). run_stages asks
+  // after every stage; System::new_warnings passes each topic of an element
+  // on once per run, into the stage's warnings (stderr, summary.json; a
+  // failure under --strict). The topic is the element's own numbering.
+  virtual std::vector<std::pair<int, std::string>> warnings(const EvalContext& ctx) const { return {}; }
   // History (internal) variables: state that an element carries from step to
   // step besides the bodies' (a plastic curvature, a drum's turns counted
   // past +-pi). apply() reads them (ctx.history + history_offset) but never

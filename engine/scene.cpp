@@ -35,6 +35,31 @@ const std::vector<ParamSpec>& analysis_fields() {
   return f;
 }
 
+}  // namespace
+
+const std::vector<ParamSpec>& surrogate_training_fields() {
+  static const std::vector<ParamSpec> f = {
+      param("inputs", PType::ObjectList, "the network's inputs, in order: each a scene parameter and its range")
+          .with({param("name", PType::String, "the input's name in net.json").req(),
+                 param("parameter", PType::String, "the scene parameter (top-level `parameters`) set per sample").req(),
+                 param("min", PType::Number, "lower end of the sampled range").req(),
+                 param("max", PType::Number, "upper end of the sampled range (> min)").req()})
+          .req(),
+      param("outputs", PType::ObjectList, "the network's outputs, in order: each a column of the static result")
+          .with({param("name", PType::String, "the output's name in net.json").req(),
+                 param("channel", PType::String, "a column of static.json (as timeseries.csv names it: "
+                       "\"lock.moment.y\")").req()})
+          .req(),
+      param("samples", PType::Integer, "static runs, at Latin-hypercube points of the input box").ge(4).def(300),
+      param("hidden", PType::Numbers, "widths of the hidden tanh layers").def({16, 16}),
+      param("seed", PType::Integer, "seed of the sampling and of the training").ge(0).def(1),
+      param("validation", PType::Number, "fraction of the samples held out to measure the error").gt(0).le(0.5)
+          .def(0.2)};
+  return f;
+}
+
+namespace {
+
 const std::vector<ParamSpec>& top_level_specs() {
   static const std::vector<ParamSpec> s = {
       param("format", PType::String, "format version: \"offdyn/1\"").def("offdyn/1"),
@@ -74,6 +99,8 @@ const std::vector<ParamSpec>& top_level_specs() {
           param("sums", PType::Object, "channel name -> the element channels it adds up, component by component "
                 "('*' matches any characters): {\"leg1.force\": [\"leg1_support.force\", \"leg1_lift.force\"]}")}),
       param("cases", PType::Object, "case name -> JSON merge patch (RFC 7386) of this scene"),
+      param("surrogate_training", PType::Object, "how `offdyn surrogate train` samples the scene's statics to "
+            "train a network (docs/surrogate.md)").with(surrogate_training_fields()),
       param("constraints", PType::Object, "how the explicit solvers keep joints closed").with({
           param("baumgarte_alpha", PType::Number, "Baumgarte velocity term").u("1/s").ge(0).def(0.0),
           param("baumgarte_beta", PType::Number, "Baumgarte position term").u("1/s").ge(0).def(0.0),

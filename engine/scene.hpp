@@ -64,6 +64,10 @@ std::unique_ptr<Model> compile_scene(const json& scene, const Registry& reg, Dia
 std::vector<std::string> add_sum_channels(Model& m, const json& sums, const std::string& ptr, Diagnostics& diag,
                       const std::function<bool(const std::string&)>& failed);
 
+// The keys of the scene's `surrogate_training` block (checked with every
+// scene; `offdyn surrogate train` reads it: docs/surrogate.md).
+const std::vector<ParamSpec>& surrogate_training_fields();
+
 // JSON Schema of the whole scene format, from the registry.
 json scene_schema(const Registry& reg);
 

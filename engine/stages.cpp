@@ -229,6 +229,9 @@ std::string run_stages(const Model& model, System& sys, std::vector<double>& y, 
       out.message = std::string("internal error in stage ") + st.pointer + ": " + e.what();
     }
     out.wall_seconds = out.stats.wall_seconds = seconds_since(t0);
+    // What elements have found doubtful over the stage (a surrogate outside its training range), once per run.
+    if (!out.interrupted && !out.wall_limit)
+      for (std::string& w : sys.new_warnings(out.ok ? t : out.t_end, y.data())) out.warnings.push_back(std::move(w));
     if (strict && out.ok && !out.warnings.empty()) {
       out.ok = false;
       out.message = "stage " + st.pointer + " ended with a warning (--strict): " + out.warnings.front();

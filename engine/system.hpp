@@ -82,6 +82,9 @@ class System {
   // The elements' static notes (ForceElement::static_note) at (t, y) of a
   // static stage; empty outside one.
   std::vector<std::string> static_notes(double t, const double* y);
+  // The elements' warnings (ForceElement::warnings) at (t, y) that this
+  // System has not passed on before: each element's topic once per run.
+  std::vector<std::string> new_warnings(double t, const double* y);
   // Largest distance of a dynamic body's origin from the world origin in y:
   // the model's size, against which the solvers measure joint closure.
   double position_scale(const double* y) const;
@@ -182,6 +185,7 @@ class System {
   // (EvalContext::stage_start); in_static_stage_ false in a dynamic one.
   std::vector<BodyKin> stage_start_kin_;
   bool in_static_stage_ = false;
+  std::vector<std::pair<int, int>> warned_;  // (element, topic) passed on by new_warnings
   const BodyKin* stage_start() const { return in_static_stage_ ? stage_start_kin_.data() : nullptr; }
 };
 

@@ -177,4 +177,18 @@ std::vector<std::string> System::static_notes(double t, const double* y) {
   return out;
 }
 
+std::vector<std::string> System::new_warnings(double t, const double* y) {
+  std::vector<std::string> out;
+  kinematics(t, y);
+  const EvalContext ctx = context(t);
+  for (std::size_t e = 0; e < model_.forces.size(); ++e)
+    for (auto& [topic, message] : model_.forces[e]->warnings(ctx)) {
+      const std::pair<int, int> key(int(e), topic);
+      if (std::find(warned_.begin(), warned_.end(), key) != warned_.end()) continue;
+      warned_.push_back(key);
+      out.push_back(std::move(message));
+    }
+  return out;
+}
+
 }  // namespace offdyn

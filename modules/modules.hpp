@@ -14,6 +14,7 @@ void register_wind(Registry& reg);
 void register_rao_motion(Registry& reg);
 void register_line(Registry& reg);
 void register_beam(Registry& reg);
+void register_surrogate(Registry& reg);  // surrogate/surrogate.cpp
 
 // What a Morison cylinder needs (see morison.cpp); assemblies build them directly.
 struct MorisonSpec {

@@ -14,6 +14,7 @@ void register_modules(Registry& reg) {
   register_rao_motion(reg);
   register_line(reg);
   register_beam(reg);
+  register_surrogate(reg);
 }
 
 }  // namespace offdyn

@@ -12,5 +12,6 @@ add_library(offdyn_post STATIC launch.cpp)
 target_include_directories(offdyn_post PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(offdyn_post PRIVATE
   OFFDYN_PYTHON_DEFAULT="${OFFDYN_PYTHON}"
-  OFFDYN_POST_SCRIPT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/offdyn_post.py")
-install(PROGRAMS offdyn_post.py DESTINATION share/offdyn)
+  OFFDYN_POST_SCRIPT_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/offdyn_post.py"
+  OFFDYN_TRAIN_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/scripts/train_surrogate.py")
+install(PROGRAMS offdyn_post.py ${PROJECT_SOURCE_DIR}/scripts/train_surrogate.py DESTINATION share/offdyn)

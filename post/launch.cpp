@@ -30,12 +30,34 @@ std::string post_python() {
   return OFFDYN_PYTHON_DEFAULT;
 }
 
+std::string train_script_path() {
+  if (const char* env = std::getenv("OFFDYN_TRAIN_SCRIPT"); env && *env) return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "offdyn" / "train_surrogate.py";
+    if (fs::is_regular_file(installed, ec)) return installed.string();
+  }
+  return OFFDYN_TRAIN_SCRIPT_SOURCE;
+}
+
 int run_post(const std::vector<std::string>& args, std::ostream& err) {
-  const std::string script = post_script_path(), python = post_python();
+  const std::string script = post_script_path();
   std::error_code ec;
   if (!fs::is_regular_file(script, ec)) {
     err << "offdyn: error: the post-processing script '" << script << "' is missing (set OFFDYN_POST_SCRIPT to "
         << "post/offdyn_post.py of the sources)\n";
+    return 2;
+  }
+  return run_python_script(script, args, err, "the post-processing script");
+}
+
+int run_python_script(const std::string& script, const std::vector<std::string>& args, std::ostream& err,
+                      const std::string& what) {
+  const std::string python = post_python();
+  std::error_code ec;
+  if (!fs::is_regular_file(script, ec)) {
+    err << "offdyn: error: " << what << " '" << script << "' is missing\n";
     return 2;
   }
   std::vector<std::string> argv_s = {python, script};
@@ -62,7 +84,7 @@ int run_post(const std::vector<std::string>& args, std::ostream& err) {
     return 2;
   }
   if (!WIFEXITED(status) || (WEXITSTATUS(status) != 0 && WEXITSTATUS(status) != 2)) {
-    err << "offdyn: error: the post-processing script failed (" << script << ")\n";
+    err << "offdyn: error: " << what << " failed (" << script << ")\n";
     return 3;
   }
   return WEXITSTATUS(status);

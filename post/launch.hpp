@@ -17,4 +17,14 @@ std::string post_python();
 // 2 with a message on `err` when the interpreter or script cannot be run.
 int run_post(const std::vector<std::string>& args, std::ostream& err);
 
+// scripts/train_surrogate.py (`offdyn surrogate train`), found as the post
+// script is: $OFFDYN_TRAIN_SCRIPT; BINDIR/../share/offdyn/train_surrogate.py;
+// the source tree's scripts/train_surrogate.py.
+std::string train_script_path();
+// Runs `python script ARGS...` (stdout and stderr inherited): its exit code
+// (0, 2 bad input, 3 failed); 2 with a message on `err` when the interpreter
+// or the script cannot be run, 3 when it crashed. `what` names it in messages.
+int run_python_script(const std::string& script, const std::vector<std::string>& args, std::ostream& err,
+                      const std::string& what);
+
 }  // namespace offdyn

@@ -8,6 +8,8 @@
 # pybind11-dev, python3-dev: the Python module (python/, docs/python.md); python3-pandas, python3-pytest: its
 # DataFrames and its tests (ctest's python.pytest).
 # clang, libclang-rt-14-dev: libFuzzer for scripts/fuzz.sh (fuzz/, docs/robustness.md).
+# python3-sklearn: `offdyn surrogate train` trains its networks with scikit-learn (scripts/train_surrogate.py,
+# docs/surrogate.md; tests/test_surrogate.cpp's training test).
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
@@ -16,4 +18,5 @@ apt-get install -y -qq --no-install-recommends \
   nlohmann-json3-dev libmuparser-dev libcli11-dev libgtest-dev libgmock-dev \
   libbenchmark-dev python3 python3-matplotlib python3-numpy \
   libopenmpi-dev openmpi-bin libvtk9-dev libhdf5-dev python3-h5py chromium \
-  pybind11-dev python3-dev python3-pandas python3-pytest clang libclang-rt-14-dev >/dev/null
+  pybind11-dev python3-dev python3-pandas python3-pytest clang libclang-rt-14-dev \
+  python3-sklearn >/dev/null

@@ -1,7 +1,7 @@
 # study/: sweeps, limiting-weather search, the process pool and the MPI
 # dispatcher. MPI (Debian's OpenMPI) is optional: without it the studies run
 # on the local pool only.
-add_library(offdyn_study STATIC grid.cpp run_case.cpp pool.cpp sweep.cpp limits.cpp mpi.cpp)
+add_library(offdyn_study STATIC grid.cpp run_case.cpp pool.cpp sweep.cpp limits.cpp mpi.cpp surrogate.cpp)
 target_include_directories(offdyn_study PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(offdyn_study PUBLIC offdyn_solvers offdyn_engine PRIVATE offdyn_post)
 if(MPI_CXX_FOUND)

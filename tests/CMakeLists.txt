@@ -27,6 +27,12 @@ add_dependencies(test_post offdyn)
 add_dependencies(test_robustness offdyn)
 add_dependencies(test_checkpoint offdyn)
 add_dependencies(test_roller offdyn)
+# The neural-network surrogate; its training test runs scripts/train_surrogate.py (python3-sklearn).
+add_executable(test_surrogate test_surrogate.cpp)
+target_link_libraries(test_surrogate PRIVATE offdyn_test_util GTest::gtest_main)
+target_compile_definitions(test_surrogate PRIVATE OFFDYN_PYTHON_EXE="${OFFDYN_PYTHON}")
+gtest_discover_tests(test_surrogate WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
+add_dependencies(test_surrogate offdyn)
 # The result formats read back with VTK's and HDF5's own readers, where the build has them.
 add_executable(test_results test_results.cpp)
 target_link_libraries(test_results PRIVATE offdyn_test_util GTest::gtest_main)

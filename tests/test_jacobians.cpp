@@ -173,6 +173,36 @@ TEST(Jacobians, SpringDamperPointMassGroundAndGap) {
                   "acts": "tension", "gap": 0.05 } ] })", 0.2, 0.4);
 }
 
+TEST(Jacobians, SurrogateEveryInputAndLoadKind) {
+  // A tanh network of nine inputs (a hinge's angle and speed, the six pose
+  // coordinates of a turned hull, an expression in t) whose three outputs
+  // drive the hinge's torque, a force at a point of the hull (body axes), a
+  // moment on the frame (body axes) and a force on the wheel (world axes):
+  // the chain rule through the network, the inputs' derivatives and the turn
+  // of each load's direction with its body.
+  check_scene("surrogate", R"({ "gravity": [0, 0, -9.81],
+    "bodies": [ { "name": "frame", "type": "rigid", "mass": 2, "inertia": [1, 2, 3],
+                  "orientation": { "euler_zyx_deg": [30, -20, 40] } },
+                { "name": "wheel", "type": "rigid", "mass": 1, "inertia": [1, 1, 2], "position": [0.5, 0.2, 0.1],
+                  "orientation": { "euler_zyx_deg": [-10, 15, 5] } },
+                { "name": "hull", "type": "rigid", "mass": 3, "inertia": [2, 3, 4], "position": [0.3, -0.4, 0.2],
+                  "orientation": { "euler_zyx_deg": [25, 10, -15] } } ],
+    "joints": [ { "name": "hinge", "type": "revolute", "body1": "frame", "body2": "wheel", "at": [0.5, 0.2, 0.1],
+                  "axis": [0.3, 1, 0.2] } ],
+    "forces": [ { "name": "net", "type": "surrogate", "network": "tests/data/surrogate/jacobian_net.json",
+                  "inputs": [ { "joint": "hinge", "quantity": "angle" }, { "joint": "hinge", "quantity": "speed" },
+                              { "body": "hull", "quantity": "x" }, { "body": "hull", "quantity": "y" },
+                              { "body": "hull", "quantity": "z" }, { "body": "hull", "quantity": "roll" },
+                              { "body": "hull", "quantity": "pitch" }, { "body": "hull", "quantity": "yaw" },
+                              { "expr": "0.3 + 0.1*t" } ],
+                  "loads": [ { "output": "torque", "joint": "hinge", "load": "torque" },
+                             { "output": "push", "body": "hull", "load": "force", "direction": [1, 0.5, -0.2],
+                               "point": [0.4, -0.3, 0.2] },
+                             { "output": "twist", "body": "frame", "load": "moment", "axis": [0.2, 1, 0.4] },
+                             { "output": "push", "body": "wheel", "load": "force", "direction": [0, 0.3, 1],
+                               "point": [0.1, 0.2, -0.3], "frame": "world" } ] } ] })", 0.3, 0.4);
+}
+
 namespace {
 // Two turned bodies joined by a bushing at a point off both origins;
 // `extra` adds keys to the bushing.

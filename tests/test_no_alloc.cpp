@@ -80,6 +80,42 @@ TEST(NoAllocation, RhsOfAModelWithEveryElementTypeAndJoints) {
   EXPECT_EQ(rhs_allocations(*m, 200), 0);
 }
 
+TEST(NoAllocation, SurrogateNetworkAndItsJacobian) {
+  // A tanh network read from every kind of input (a hinge's angle and speed,
+  // a body's pose, an expression in t) driving every kind of load: its
+  // evaluation and its analytic Jacobian work in fixed-capacity buffers.
+  auto m = test::compile_ok(R"({ "bodies": [
+      { "name": "frame", "type": "rigid", "mass": 2, "inertia": [1, 2, 3] },
+      { "name": "wheel", "type": "rigid", "mass": 1, "inertia": [1, 1, 2], "position": [0.5, 0, 0] },
+      { "name": "hull", "type": "rigid", "mass": 3, "inertia": [2, 3, 4], "position": [0, 0, 1] } ],
+    "joints": [ { "name": "hinge", "type": "revolute", "body1": "frame", "body2": "wheel", "at": [0.5, 0, 0], "axis": [0, 1, 0] } ],
+    "forces": [ { "name": "net", "type": "surrogate", "network": "tests/data/surrogate/jacobian_net.json",
+                  "inputs": [ { "joint": "hinge", "quantity": "angle" }, { "joint": "hinge", "quantity": "speed" },
+                              { "body": "hull", "quantity": "x" }, { "body": "hull", "quantity": "y" },
+                              { "body": "hull", "quantity": "z" }, { "body": "hull", "quantity": "roll" },
+                              { "body": "hull", "quantity": "pitch" }, { "body": "hull", "quantity": "yaw" },
+                              { "expr": "0.1*t" } ],
+                  "loads": [ { "output": "torque", "joint": "hinge", "load": "torque" },
+                             { "output": "push", "body": "hull", "load": "force", "direction": [1, 0, 0], "point": [0, 0, 1] },
+                             { "output": "twist", "body": "frame", "load": "moment", "axis": [0, 0, 1] } ] } ] })");
+  ASSERT_TRUE(m);
+  EXPECT_EQ(rhs_allocations(*m, 200), 0);
+  struct Null : JacobianSink {
+    void add(int, int, const Mat6&, const Mat6&) override {}
+  } sink;
+  System sys(*m);
+  auto y = sys.initial_state();
+  std::vector<double> yd(y.size());
+  sys.rhs(0.0, y.data(), yd.data());
+  const EvalContext ctx = sys.context(0.0);
+  m->forces[0]->jacobian(ctx, sink);
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < 100; ++i) m->forces[0]->jacobian(ctx, sink);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+}
+
 TEST(NoAllocation, LargeJointedChainThroughCholmod) {
   // 60 links x 3 rows = 180 constraint rows: above the dense limit, so CHOLMOD.
   std::string bodies, joints;
