@@ -252,10 +252,11 @@ int surrogate_train_command(const Registry& reg, const SceneFile& scene, const S
   std::ostringstream val;
   val << plan.validation;
   out.flush();
+  // KEY=VALUE: a value may start with '-' (a range, a name), which argparse would take for an option.
   return run_python_script(train_script_path(),
-                           {csv_path.string(), "--out", opt.out.string(), "--inputs", names, "--hidden", hidden,
-                            "--seed", std::to_string(plan.seed), "--validation", val.str(), "--input-range", range,
-                            "--provenance", provenance.dump()},
+                           {csv_path.string(), "--out=" + opt.out.string(), "--inputs=" + names, "--hidden=" + hidden,
+                            "--seed=" + std::to_string(plan.seed), "--validation=" + val.str(),
+                            "--input-range=" + range, "--provenance=" + provenance.dump()},
                            err, "the training script");
 }
 

@@ -198,7 +198,7 @@ TEST(Jacobians, SurrogateEveryInputAndLoadKind) {
                   "loads": [ { "output": "torque", "joint": "hinge", "load": "torque" },
                              { "output": "push", "body": "hull", "load": "force", "direction": [1, 0.5, -0.2],
                                "point": [0.4, -0.3, 0.2] },
-                             { "output": "twist", "body": "frame", "load": "moment", "axis": [0.2, 1, 0.4] },
+                             { "output": "twist", "body": "frame", "load": "moment", "axis": [0.2, 1, 0.4], "factor": -0.7 },
                              { "output": "push", "body": "wheel", "load": "force", "direction": [0, 0.3, 1],
                                "point": [0.1, 0.2, -0.3], "frame": "world" } ] } ] })", 0.3, 0.4);
 }

@@ -11,9 +11,11 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
+#include "engine/scene.hpp"
 #include "modules/surrogate/mlp.hpp"
 #include "tests/test_util.hpp"
 
@@ -156,6 +158,70 @@ TEST(SurrogateElement, BodyMomentAndForceNetworksGiveTheOscillatorPeriods) {
   EXPECT_NEAR(Ty / exact_y, 1.0, 1e-5);
   EXPECT_NEAR(Tx / exact_x, 1.0, 1e-5);
   std::filesystem::remove(file);
+}
+
+TEST(SurrogateElement, TrainedPendulumNetworkGivesTheEllipticPeriod) {
+  // examples/surrogate: a network trained on the lock moment m g L sin(theta)
+  // of an arm (pendulum_train.json; net.json as committed, trained by
+  // `offdyn surrogate train`) turns a wheel with the arm's inertia about the
+  // hinge, I = 401 kg m^2, swinging to 60 degrees. The exact period of that
+  // compound pendulum is 4 sqrt(I / (m g L)) K(sin 30 deg) (V2), K by the
+  // arithmetic-geometric mean. The network's validation RMS is 0.064 % of
+  // the moment's range; a moment error of that order moves the period by
+  // about as much (measured 0.07 %). 0.5 % is 7 times that, and fails the
+  // linearised pendulum (2 pi sqrt(I / (m g L)): 6.8 % short), a lost factor
+  // -1 (no oscillation) or a wrong scale of the network's outputs.
+  const std::string dir = std::string(OFFDYN_SOURCE_DIR) + "/examples/surrogate/";
+  Diagnostics diag;
+  SceneFile scene;
+  ASSERT_TRUE(load_scene_file(dir + "pendulum_surrogate.json", scene, diag));
+  auto model = compile_scene(scene.doc, test::registry(), diag, dir);
+  ASSERT_TRUE(model) << diag.format("pendulum_surrogate.json", scene.map);
+  System sys(*model);
+  const auto run = test::integrate(*model, 0.005);
+  ASSERT_TRUE(run.result.ok) << run.result.message;
+  std::vector<double> t, x;
+  double amplitude = 0;
+  for (std::size_t i = 0; i < run.rec.t.size(); ++i) {
+    t.push_back(run.rec.t[i]);
+    x.push_back(test::channel_value(sys, "arm.input.theta", run.rec.t[i], run.rec.y[i])[0]);
+    amplitude = std::max(amplitude, x.back());
+  }
+  const auto z = down_crossings(t, x);
+  ASSERT_GE(z.size(), 3u);
+  const double T = (z.back() - z.front()) / double(z.size() - 1);
+  double a = 1, b = std::sqrt(1 - 0.25);  // K(k = 1/2) = pi / (2 AGM(1, sqrt(1 - k^2)))
+  for (int i = 0; i < 30; ++i) std::tie(a, b) = std::make_pair((a + b) / 2, std::sqrt(a * b));
+  const double exact = 4 * std::sqrt(401.0 / (100 * 9.81 * 2)) * M_PI / (2 * a);
+  std::printf("trained pendulum: period %.5f s, exact %.5f s (%+.3f %%); amplitude %.5f rad (60 deg: %.5f)\n", T,
+              exact, 100 * (T / exact - 1), amplitude, M_PI / 3);
+  EXPECT_NEAR(T / exact, 1.0, 5e-3);
+  EXPECT_NEAR(amplitude, M_PI / 3, 5e-3);  // the energy of the start speed, through the network's moment
+}
+
+TEST(SurrogateElement, TrainedPendulumNetworkHeldByAMomentInStatics) {
+  // The case "held": 981 N m = m g L / 2 about the hinge holds the wheel where
+  // the network's moment balances it, at sin(theta) = 1/2. The network's
+  // moment errs by ~2.3 N m RMS (its validation error), which moves the
+  // angle by 2.3 / (m g L cos 30 deg) = 1.4e-3 rad; 4e-3 rad is 3 times
+  // that. Newton on the network's analytic Jacobian converges in a few
+  // iterations (quadratically; differences of a Jacobian gone wrong do not).
+  const std::string dir = std::string(OFFDYN_SOURCE_DIR) + "/examples/surrogate/";
+  Diagnostics diag;
+  SceneFile scene;
+  ASSERT_TRUE(load_scene_file(dir + "pendulum_surrogate.json", scene, diag));
+  json doc;
+  ASSERT_TRUE(apply_case(scene.doc, "held", doc, diag));
+  auto model = compile_scene(doc, test::registry(), diag, dir);
+  ASSERT_TRUE(model) << diag.format("pendulum_surrogate.json", scene.map);
+  System sys(*model);
+  std::vector<double> y = sys.initial_state();
+  const StaticResult r = test::solve_static(*model, sys, y);
+  ASSERT_TRUE(r.ok) << r.message;
+  const double theta = test::channel_value(sys, "arm.input.theta", 0, y)[0];
+  std::printf("held: theta %.6f rad (asin 1/2 = %.6f) in %d Newton iterations\n", theta, M_PI / 6, r.iterations);
+  EXPECT_NEAR(theta, M_PI / 6, 4e-3);
+  EXPECT_LE(r.iterations, 8);
 }
 
 TEST(SurrogateElement, OutOfTrainingRangeWarnsOnceInTheSummary) {

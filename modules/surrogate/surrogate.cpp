@@ -42,6 +42,7 @@ struct Load {
   int body = 0;         // Force, Moment
   Vec3 dir = Vec3::UnitX(), point = Vec3::Zero();  // unit direction (force) or axis (moment); point body frame
   bool world = false;   // dir in world axes (else body axes: it turns with the body)
+  double factor = 1;    // the load is factor * the output (-1: the reaction to a trained holding force)
 };
 
 // Rotation angles of a pose as the harmonic motions define them (ZYX: yaw,
@@ -99,7 +100,7 @@ class Surrogate : public ForceElement {
     inputs(ctx, x);
     net->evaluate(x, y);
     for (const Load& l : loads_) {
-      const Vec3 d = direction(l, ctx) * y[l.output];
+      const Vec3 d = direction(l, ctx) * (l.factor * y[l.output]);
       if (l.kind == LoadKind::Torque) {
         loads.moment(l.link.drum, d);
         loads.moment(l.link.frame, -d);
@@ -181,7 +182,7 @@ class Surrogate : public ForceElement {
     Deriv D[Mlp::kMaxInputs];
     for (int k = 0; k < ni; ++k) D[k] = derivative(in[k], ctx);
     for (const Load& l : loads_) {
-      const double v = y[l.output];
+      const double v = l.factor * y[l.output];
       const Vec3 d = direction(l, ctx);
       int nb = 0, body[2];
       Col6 g[2];
@@ -210,7 +211,7 @@ class Surrogate : public ForceElement {
         sink.add(body[0], body[0], K, Mat6::Zero());
       }
       for (int k = 0; k < ni; ++k) {
-        const double dy = J[l.output * ni + k];
+        const double dy = l.factor * J[l.output * ni + k];
         if (dy == 0) continue;
         for (int i = 0; i < nb; ++i)
           for (int j = 0; j < D[k].n; ++j)
@@ -370,6 +371,7 @@ bool read_load(const ParamReader& r, ModelBuilder& bld, const Mlp& net, Load& l)
     return false;
   }
   l.output = int(it - net.outputs.begin());
+  l.factor = r.number("factor");
   const std::string kind = r.str("load");
   if (kind == "torque") {
     l.kind = LoadKind::Torque;
@@ -466,6 +468,8 @@ void register_surrogate(Registry& reg) {
                  param("direction", PType::Vec3, "force: its direction (normalised)"),
                  param("axis", PType::Vec3, "moment: its axis (normalised)"),
                  param("point", PType::Vec3, "force: where it acts, body frame").u("m"),
+                 param("factor", PType::Number, "the load is this times the output (-1: the reaction to a "
+                       "trained holding moment or force)").def(1.0),
                  param("frame", PType::Choice, "axes of direction and axis: the body's (turning with it) or the "
                        "world's").one_of({"body", "world"}).def("body")}),
       param("margin", PType::Number, "an input further outside its training range (input_min, input_max of "
