@@ -321,7 +321,7 @@ TEST(SurrogateTraining, SamplesLatinHypercubeAndTrainsTheSpringTension) {
       net.evaluate(x, &y);
       worst = std::max(worst, std::abs(y - 1000 * (std::hypot(x[0], x[1]) - 4)));
     }
-  std::printf("trained spring: worst error %.3f N at 49 grid points; validation RMS %.3f N\n", worst,
+  std::printf("trained spring: worst error %.3f N at 49 grid points; validation RMS %.5f N\n", worst,
               net.training["validation_rms"]["tension"].get<double>());
   EXPECT_LT(worst, 20.0);
   std::filesystem::remove_all(dir);
