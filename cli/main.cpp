@@ -276,6 +276,7 @@ int run_cli(int argc, char** argv) {
   train->add_option("--hidden", sur_o.hidden, "hidden layer widths, e.g. 16,16 (default: the block's)")
       ->delimiter(',')->check(CLI::Range(1, 128));
   train->add_option("--seed", sur_o.seed, "seed of the sampling and training (default: the block's)")->check(CLI::NonNegativeNumber);
+  train->add_option("-j,--jobs", sur_o.jobs, "processes at a time (default: all cores)")->check(CLI::PositiveNumber);
   train->add_flag("--quiet,-q", sur_o.quiet, "no progress report");
 
   try {
@@ -406,6 +407,7 @@ int run_cli(int argc, char** argv) {
     SceneFile scene;
     if (!open_scene(sur_c, reg, scene)) return kInvalid;
     sur_o.scene_arg = sur_c.scene, sur_o.case_name = sur_c.case_name;
+    install_stop_handlers();
     return study::surrogate_train_command(reg, scene, sur_o, std::cout, std::cerr);
   }
 

@@ -14,8 +14,9 @@
 #include <random>
 #include <sstream>
 
-#include "engine/stages.hpp"
+#include "engine/runner.hpp"
 #include "post/launch.hpp"
+#include "study/sweep.hpp"
 
 namespace offdyn::study {
 namespace fs = std::filesystem;
@@ -24,10 +25,6 @@ namespace {
 
 // Samples that fail to converge are skipped; more than this fraction fails the command.
 constexpr double kMaxFailed = 0.10;
-
-struct NoOutput : OutputSink {
-  void sample(double, const double*) override {}
-};
 
 std::string join(const std::vector<std::string>& v) {
   std::string s;
@@ -147,7 +144,6 @@ int surrogate_train_command(const Registry& reg, const SceneFile& scene, const S
     err << diag.format(opt.scene_arg, scene.map);
     return 2;
   }
-  const fs::path dir = scene.path.parent_path();
   fs::path out_dir = opt.out.parent_path();
   std::error_code ec;
   if (!out_dir.empty()) fs::create_directories(out_dir, ec);
@@ -156,61 +152,71 @@ int surrogate_train_command(const Registry& reg, const SceneFile& scene, const S
   const auto pts = latin_hypercube(plan, plan.samples, std::uint64_t(plan.seed));
   SampleTable table;
   const auto t0 = std::chrono::steady_clock::now();
-  int reported = 0;
+  // Each sample a case of the study machinery (`offdyn sweep`'s local pool:
+  // a child process per sample, opt.jobs at a time) on the scene resolved
+  // here (the case applied, statics only): it writes static.json into its
+  // folder, which is read back and removed (kept where the sample failed).
+  SceneFile resolved = scene;
+  resolved.doc = doc;
+  resolved.doc.erase("cases");
+  std::vector<Case> cases(pts.size());
+  std::vector<std::size_t> todo(pts.size());
+  std::vector<std::string> where(pts.size());
+  const int digits = int(std::to_string(pts.size()).size());
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    json patch = {{"parameters", json::object()}};
-    std::ostringstream where;
-    where << "sample " << i << " (" << std::setprecision(6);
+    std::ostringstream label, w;
+    label << "sample-" << std::setw(digits) << std::setfill('0') << i;
+    cases[i].label = label.str();
+    cases[i].patch = {{"parameters", json::object()}};
+    w << "sample " << i << " (" << std::setprecision(6);
     for (std::size_t k = 0; k < plan.inputs.size(); ++k) {
-      patch["parameters"][plan.inputs[k].parameter] = pts[i][k];
-      where << (k ? ", " : "") << plan.inputs[k].parameter << " = " << pts[i][k];
+      cases[i].patch["parameters"][plan.inputs[k].parameter] = pts[i][k];
+      w << (k ? ", " : "") << plan.inputs[k].parameter << " = " << pts[i][k];
     }
-    where << ")";
-    json sdoc;
-    Diagnostics d;
-    std::unique_ptr<Model> m;
-    if (apply_patch(doc, patch, "", sdoc, d)) m = compile_scene(sdoc, reg, d, dir);
-    if (!m) {
-      const auto lines = d.lines(opt.scene_arg, scene.map);
-      table.failures.push_back(where.str() + ": the scene does not compile there: " + (lines.empty() ? "" : lines.front()));
-      continue;
+    w << ")";
+    where[i] = w.str(), todo[i] = i;
+  }
+  const fs::path runs = out_dir / "samples";
+  fs::remove_all(runs, ec);
+  CaseProgress bar(opt.quiet, pts.size(), 0);
+  set_progress(&bar);
+  const bool whole = local_pool(reg, resolved, opt.jobs)->run(cases, todo, runs);
+  set_progress(nullptr);
+  bar.done();
+  if (!whole) {
+    err << "offdyn: surrogate: interrupted; the samples so far are in " << runs.string() << '\n';
+    return kExitInterrupted;
+  }
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const fs::path dir = runs / cases[i].label;
+    const CaseResult cr = read_case(dir, cases[i]);
+    json st;
+    if (cr.status == "ok") {
+      std::ifstream in(dir / "static.json");
+      try {
+        st = json::parse(in);
+      } catch (const json::exception&) {
+        st = nullptr;
+      }
     }
-    System sys(*m);
-    std::vector<double> y = sys.initial_state();
-    double t = 0;
-    NoOutput sink;
-    if (std::string why = run_stages(*m, sys, y, t, sink); !why.empty()) {
-      table.failures.push_back(where.str() + ": " + why);
-      continue;
-    }
-    std::vector<const Channel*> all;
-    int width = 0;
-    for (const auto& c : m->channels) all.push_back(&c), width += c.size;
-    std::vector<double> row(static_cast<std::size_t>(width));
-    sys.sample(t, y.data(), all, row.data());
-    std::map<std::string, double> value;
-    int col = 0;
-    for (const Channel* c : all)
-      for (const auto& n : column_names(*c)) value[n] = row[std::size_t(col++)];
     std::vector<double> r = pts[i];
-    bool finite = true;
+    bool finite = st.is_object();
     for (const auto& o : plan.outputs) {
-      const auto it = value.find(o.column);
-      const double v = it == value.end() ? NAN : it->second;
+      const double v = finite && st.contains(o.column) && st[o.column].is_number() ? st[o.column].get<double>() : NAN;
       finite = finite && std::isfinite(v);
       r.push_back(v);
     }
-    if (!finite) {
-      table.failures.push_back(where.str() + ": an output column is missing or not finite at the equilibrium");
-      continue;
-    }
-    table.rows.push_back(std::move(r));
-    const int done10 = int(10 * (i + 1) / pts.size());
-    if (!opt.quiet && done10 > reported) {
-      reported = done10;
-      err << "offdyn: surrogate: " << i + 1 << " of " << pts.size() << " samples\n";
+    if (cr.status != "ok") {
+      table.failures.push_back(where[i] + ": " + (cr.message.empty() ? cr.status : cr.message) + " (" +
+                               (dir / "log.txt").string() + ")");
+    } else if (!finite) {
+      table.failures.push_back(where[i] + ": an output column is missing or not finite at the equilibrium");
+    } else {
+      table.rows.push_back(std::move(r));
+      fs::remove_all(dir, ec);
     }
   }
+  if (table.failures.empty()) fs::remove_all(runs, ec);
   table.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   {
     std::ofstream csv(csv_path);

@@ -21,6 +21,7 @@ struct SurrogateOptions {
   int samples = 0;            // 0: the block's
   std::vector<int> hidden;    // empty: the block's
   int seed = -1;              // -1: the block's
+  int jobs = 0;               // processes at a time (0: all cores)
   bool quiet = false;
 };
 
@@ -55,7 +56,8 @@ struct SampleTable {
 };
 
 // The command: exit 0, 2 bad input (the block, the scene or the options;
-// nothing run), 3 too many samples failed (> 10 %) or the training failed.
+// nothing run), 3 too many samples failed (> 10 %) or the training failed,
+// 130 interrupted.
 int surrogate_train_command(const Registry& reg, const SceneFile& scene, const SurrogateOptions& opt,
                             std::ostream& out, std::ostream& err);
 

@@ -285,6 +285,27 @@ TEST(SurrogateTraining, BadBlockExitsTwoWithThePaths) {
   EXPECT_NE(r.err.find("spring_train.json:19:"), std::string::npos) << r.err;
 }
 
+TEST(SurrogateTraining, FailedSamplesAreSkippedUpToTenPercent) {
+  // A negative stiffness does not compile: of 20 Latin-hypercube samples of
+  // k in [-50, 950] exactly one falls below 0 (one stratum of 50), of k in
+  // [-200, 800] exactly four. 1 of 20 is skipped and said; 4 of 20 (20 %) fail the command.
+  const std::string dir = testing::TempDir() + "/surrogate_fail_" + std::to_string(getpid());
+  const auto many = test::run_offdyn_cli("surrogate train " + kData + "spring_train.json --case many-fail -q --out " +
+                                         dir + "/many/net.json");
+  EXPECT_EQ(many.code, 3) << many.err;
+  EXPECT_NE(many.err.find("4 of 20 samples failed (more than 10 %)"), std::string::npos) << many.err;
+  EXPECT_NE(many.err.find("/forces/0/stiffness: value out of range"), std::string::npos) << many.err;
+  EXPECT_EQ(test::read_csv(dir + "/many/samples.csv").col.at("k").size(), 16u);  // what converged is kept
+  if (!have_sklearn()) GTEST_SKIP() << "python3-sklearn is not installed (scripts/install-deps.sh installs it)";
+  const auto one = test::run_offdyn_cli("surrogate train " + kData + "spring_train.json --case one-fails -q --out " +
+                                        dir + "/one/net.json");
+  EXPECT_EQ(one.code, 0) << one.err;
+  EXPECT_NE(one.out.find("19 of 20 static samples converged"), std::string::npos) << one.out;
+  EXPECT_NE(one.err.find("skipped sample"), std::string::npos) << one.err;
+  EXPECT_EQ(read_net(dir + "/one/net.json").training["samples_failed"], 1);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(SurrogateTraining, SamplesLatinHypercubeAndTrainsTheSpringTension) {
   if (!have_sklearn()) GTEST_SKIP() << "python3-sklearn is not installed (scripts/install-deps.sh installs it)";
   const std::string dir = testing::TempDir() + "/surrogate_train_" + std::to_string(getpid());
