@@ -224,6 +224,26 @@ TEST(SurrogateElement, TrainedPendulumNetworkHeldByAMomentInStatics) {
   EXPECT_LE(r.iterations, 8);
 }
 
+TEST(SurrogateElement, AJointTurningTooFarInOneStepStopsTheRun) {
+  // 50 rad/s with rk4 steps of 0.1 s (the output interval too, else it
+  // would cut the steps): ~3.4 rad in the first step, more than 0.75 pi,
+  // which the angle's count over turns cannot tell from a turn the other way.
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "wheel", "type": "rigid", "mass": 10, "inertia": [1, 2, 1], "angular_velocity": [0, 50, 0] } ],
+    "joints": [ { "name": "hinge", "type": "revolute", "body1": "ground", "body2": "wheel", "at": [0, 0, 0], "axis": [0, 1, 0] } ],
+    "forces": [ { "name": "net", "type": "surrogate", "network": "tests/data/surrogate/linear_torque.json",
+                  "inputs": [ { "joint": "hinge", "quantity": "angle" } ], "margin": 1e9,
+                  "loads": [ { "output": "torque", "joint": "hinge", "load": "torque" } ] } ],
+    "analysis": [ { "type": "dynamic", "t_end": 1, "solver": { "type": "rk4", "dt": 0.1 } } ],
+    "output": { "dt": 0.1 } })");
+  ASSERT_TRUE(m);
+  System sys(*m);
+  std::vector<double> y = sys.initial_state();
+  double t = 0;
+  const std::string why = test::run_stages(*m, sys, y, t);
+  EXPECT_NE(why.find("surrogate 'net': the joint of input 'theta' turned about"), std::string::npos) << "[" << why << "]";
+}
+
 TEST(SurrogateElement, OutOfTrainingRangeWarnsOnceInTheSummary) {
   const std::string dir = testing::TempDir() + "/surrogate_range_" + std::to_string(getpid());
   // Inside the range (amplitude 0.05 rad of [-0.5, 0.5]): no warning.

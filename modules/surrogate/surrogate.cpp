@@ -32,7 +32,7 @@ struct Input {
   DrumLink link;             // joint sources: body1 (frame), body2 (drum) and the joint frames
   int body = 0;              // body sources
   std::shared_ptr<TimeExpression> expr;
-  int angle_history = -1;    // Angle: offset of (angle over turns, raw angle) in the element's history
+  int angle_history = -1;    // Angle: offset of (angle over turns, raw angle, time) in the element's history
 };
 
 struct Load {
@@ -246,18 +246,15 @@ class Surrogate : public ForceElement {
     return b;
   }
 
-  // History: (angle over turns, raw angle) per joint angle input, then
-  // (largest excess beyond the training range as a fraction of it, the
-  // input there, the time) per input, over the dynamic stages.
-  int angle_slots() const {
-    int n = 0;
-    for (const Input& s : in) n += s.kind == Source::Angle ? 2 : 0;
-    return n;
-  }
+  // History: (angle over turns, raw angle, time) at the last commit per
+  // joint angle input, then (largest excess beyond the training range as a
+  // fraction of it, the input there, the time) per input, over the dynamic
+  // stages.
   int history_size() const override { return range_history + (has_range() ? 3 * int(in.size()) : 0); }
   void init_history(const EvalContext& ctx, double* h) const override {
     for (const Input& s : in)
-      if (s.kind == Source::Angle) h[s.angle_history] = 0, h[s.angle_history + 1] = s.link.raw_angle(ctx);
+      if (s.kind == Source::Angle)
+        h[s.angle_history] = 0, h[s.angle_history + 1] = s.link.raw_angle(ctx), h[s.angle_history + 2] = ctx.t;
     if (has_range())
       for (std::size_t i = 0; i < in.size(); ++i) h[range_history + 3 * i] = 0;
   }
@@ -269,7 +266,10 @@ class Surrogate : public ForceElement {
     double x[Mlp::kMaxInputs];
     inputs(ctx, x);  // with the angles of the last commit
     for (std::size_t i = 0; i < in.size(); ++i)
-      if (in[i].kind == Source::Angle) h[in[i].angle_history] = x[i], h[in[i].angle_history + 1] = in[i].link.raw_angle(ctx);
+      if (in[i].kind == Source::Angle) {
+        double* a = h + in[i].angle_history;
+        a[0] = x[i], a[1] = in[i].link.raw_angle(ctx), a[2] = ctx.t;
+      }
     // Static load steps pass through states that are not the result: only
     // the equilibrium counts there (warnings() looks at it).
     if (!has_range() || ctx.stage_start) return;
@@ -277,6 +277,26 @@ class Surrogate : public ForceElement {
       double* r = h + range_history + 3 * i;
       if (const double e = excess(i, x[i]); e > r[0]) r[0] = e, r[1] = x[i], r[2] = ctx.t;
     }
+  }
+  // A joint angle is counted over turns from the raw one in (-pi, pi]: a
+  // turn of more than pi between commits cannot be told from one the other
+  // way. As the winch does, a turn (or speed times time) beyond 0.75 pi
+  // since the last commit stops the run.
+  std::string fault(const EvalContext& ctx) const override {
+    if (!ctx.history) return {};
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      if (in[i].kind != Source::Angle) continue;
+      const double* a = ctx.history + history_offset + in[i].angle_history;
+      const double turn = std::abs(DrumLink::wrap(in[i].link.raw_angle(ctx) - a[1]));
+      const double swept = std::abs(in[i].link.speed(ctx)) * (ctx.t - a[2]);
+      if (std::max(turn, swept) <= 0.75 * M_PI) continue;
+      std::ostringstream m;
+      m << "surrogate '" << name << "': the joint of input '" << net->inputs[i] << "' turned about "
+        << std::max(turn, swept) << " rad within one step at t = " << ctx.t
+        << " s (more than 0.75 pi per step cannot be counted in turns); take smaller steps";
+      return m.str();
+    }
+    return {};
   }
   std::vector<std::pair<int, std::string>> warnings(const EvalContext& ctx) const override {
     std::vector<std::pair<int, std::string>> out;
@@ -424,7 +444,7 @@ void build(const ParamReader& r, ModelBuilder& bld) {
   int slot = 0;
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     ok = read_input(inputs[i], bld, *net, i, e->in[i]) && ok;
-    if (e->in[i].kind == Source::Angle) e->in[i].angle_history = slot, slot += 2;
+    if (e->in[i].kind == Source::Angle) e->in[i].angle_history = slot, slot += 3;
   }
   e->range_history = slot;
   for (const auto& lr : r.items("loads")) {
