@@ -190,6 +190,11 @@ bool StaticNewton::newton(System& sys, std::vector<double>& y, double t, StaticR
   const int nu = sys.velocity_size();
   const int nc = sys.constraint_solver() ? sys.constraint_solver()->rows() : 0;
   const int n = nu + nc;
+  if (nu == 0) {  // nothing moves (only kinematic bodies): the state is its own equilibrium
+    res.ok = true;
+    res.force_residual = res.constraint_residual = 0;
+    return true;
+  }
   Eigen::VectorXd lambda = Eigen::VectorXd::Zero(nc), r(n), r_try(n), dx(n);
   std::vector<double> y_try = y;
   prepare(sys, y);

@@ -174,7 +174,7 @@ TEST(Jacobians, SpringDamperPointMassGroundAndGap) {
 }
 
 TEST(Jacobians, SurrogateEveryInputAndLoadKind) {
-  // A tanh network of nine inputs (a hinge's angle and speed, the six pose
+  // A tanh network of nine inputs (a hinge's angle, scaled and shifted in t, and speed, the six pose
   // coordinates of a turned hull, an expression in t) whose three outputs
   // drive the hinge's torque, a force at a point of the hull (body axes), a
   // moment on the frame (body axes) and a force on the wheel (world axes):
@@ -190,7 +190,7 @@ TEST(Jacobians, SurrogateEveryInputAndLoadKind) {
     "joints": [ { "name": "hinge", "type": "revolute", "body1": "frame", "body2": "wheel", "at": [0.5, 0.2, 0.1],
                   "axis": [0.3, 1, 0.2] } ],
     "forces": [ { "name": "net", "type": "surrogate", "network": "tests/data/surrogate/jacobian_net.json",
-                  "inputs": [ { "joint": "hinge", "quantity": "angle" }, { "joint": "hinge", "quantity": "speed" },
+                  "inputs": [ { "joint": "hinge", "quantity": "angle", "scale": -2.5, "plus": "0.2 + 0.5*t" }, { "joint": "hinge", "quantity": "speed" },
                               { "body": "hull", "quantity": "x" }, { "body": "hull", "quantity": "y" },
                               { "body": "hull", "quantity": "z" }, { "body": "hull", "quantity": "roll" },
                               { "body": "hull", "quantity": "pitch" }, { "body": "hull", "quantity": "yaw" },

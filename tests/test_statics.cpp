@@ -189,3 +189,20 @@ TEST(V5_Cantilever, FirstFrequencyConverges) {
   }
   EXPECT_LT(prev, 2e-3);
 }
+
+namespace offdyn {
+namespace {
+// A scene whose bodies are all kinematic has nothing to solve: its static
+// stage is its own equilibrium (it used to read the largest of no residuals).
+TEST(Statics, ASceneWithoutDynamicBodiesIsItsOwnEquilibrium) {
+  auto m = test::compile_ok(R"({ "motions": { "m": { "type": "harmonic", "heave": [ { "amplitude": 1, "period": 5 } ] } },
+    "bodies": [ { "name": "deck", "type": "kinematic", "motion": "m" } ],
+    "analysis": [ { "type": "static" }, { "type": "dynamic", "t_end": 0.1 } ] })");
+  ASSERT_TRUE(m);
+  System sys(*m);
+  std::vector<double> y = sys.initial_state();
+  double t = 0;
+  EXPECT_EQ(test::run_stages(*m, sys, y, t), "");
+}
+}  // namespace
+}  // namespace offdyn

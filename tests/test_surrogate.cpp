@@ -367,3 +367,29 @@ TEST(SurrogateTraining, SamplesLatinHypercubeAndTrainsTheSpringTension) {
   EXPECT_LT(worst, 20.0);
   std::filesystem::remove_all(dir);
 }
+
+// An input `scale * angle + plus(t)`: a wheel spun at 2 rad/s about its
+// hinge (no torque: the linear network's output is not a load here) over
+// 4 s, more than one turn, reads 2.5 * 2 t + (0.3 - 0.1 t) at every output
+// time: the angle counted over turns is the joint's, not the scaled value
+// (which an earlier version committed as the angle, drifting by plus(t)
+// each step). Tolerance: rk4's error on a free rotation is round-off.
+TEST(SurrogateElement, ScaledAndShiftedAngleInputFollowsTheJoint) {
+  auto m = test::compile_ok(R"({ "gravity": [0, 0, 0],
+    "bodies": [ { "name": "wheel", "type": "rigid", "mass": 10, "inertia": [1, 2, 1], "angular_velocity": [0, 2, 0] } ],
+    "joints": [ { "name": "hinge", "type": "revolute", "body1": "ground", "body2": "wheel", "at": [0, 0, 0], "axis": [0, 1, 0] } ],
+    "forces": [ { "name": "net", "type": "surrogate", "network": "tests/data/surrogate/linear_torque.json", "margin": 1e9,
+                  "inputs": [ { "joint": "hinge", "quantity": "angle", "scale": 2.5, "plus": "0.3 - 0.1*t" } ], "loads": [] } ],
+    "analysis": [ { "type": "dynamic", "t_end": 4, "solver": { "type": "rk4", "dt": 0.01 } } ] })");
+  ASSERT_TRUE(m);
+  const test::RunOutcome r = test::integrate(*m, 0.5);
+  ASSERT_TRUE(r.result.ok) << r.result.message;
+  System sys(*m);
+  // channel_value at a recorded state reads no committed history: re-run the stages to the end instead.
+  std::vector<double> y = sys.initial_state();
+  double t = 0;
+  ASSERT_EQ(test::run_stages(*m, sys, y, t), "");
+  const auto x = test::channel_value(sys, "net.input.theta", t, y);
+  ASSERT_EQ(x.size(), 1u);
+  EXPECT_NEAR(x[0], 2.5 * 2 * 4 + 0.3 - 0.1 * 4, 1e-9);
+}

@@ -18,13 +18,13 @@ M_RAMP = 120e3
 I_REEL = 2.75e8       # 2.5 ... 3.0 10^8 kg m^2
 M_REEL = 2.5e6
 OD, WT = 0.1143, 0.0060   # 4 inch pipe, 16.0 kg/m of steel (Table 9.7: m_u = 16 kg)
-L_ELEM = 0.5          # element length: 3.6 deg of the wheel, 2.9 deg of the reel
+L_ELEM = 1.0          # element length: 7.2 deg of the wheel, 5.7 deg of the reel
 S_WHEEL = 18.5        # where the pipe leaves the wheel, along the ramp from the hinge
 S_E = 17.0            # the tensioner's grip at the start (point E), along the ramp
-R_ROLL = 0.25         # the wheel as rollers on its rim, every 3 deg
+R_ROLL = 0.25         # the wheel as rollers on its rim, every 6 deg
 T_NOMINAL = 100e3     # the tension the system is stretched to before the dynamics (README: "Model")
 STRETCH = 0.0
-STORED = 40           # elements on the reel: 20 m of pipe (the reel's inertia holds the rest)
+STORED = 25           # elements on the reel: 25 m of pipe (the reel's inertia holds the rest)
 
 reel_c = (-30.0, 22.0)          # x, z of the reel's axis (vessel frame = world at t = 0)
 H = (reel_c[0] + L_H, 8.0)      # the ramp's hinge on the deck
@@ -58,7 +58,7 @@ L_free = sum(math.dist(path[i], path[i + 1]) for i in range(len(path) - 1))
 N = round(L_free / L_ELEM)
 
 rollers = []
-step = math.radians(3.0)
+step = math.radians(6.0)
 k = 0
 ang = ang_w - 2 * step
 while ang <= ang_t + 2 * step + 1e-9:
@@ -88,6 +88,53 @@ for name, (ax, gx, ay, gy, ap, gp, tw) in WAVES.items():
     CASES[name] = {"parameters": p}
     CASES[name + "-brake2"] = {"parameters": dict(p, brake_force=round(2 * BRAKE, 1))}
 
+# The surrogate (seed: "the discrete model of the pipeline is replaced with an artificial neural
+# network"). Training: the full model's quasi-statics with the reel turned by turn_p from where
+# the stretch left it (positive pays out: slack; negative hauls in) and the vessel pitched by
+# psi_p; outputs the pipe's moment on the reel (the reaction of the driver that holds it) and U_E.
+# The pipe the tensioner has drawn since the stretch (the laying motion less the stretch).
+TRAVEL = "v_lay*(t < tau ? 0 : (t < tau + T_speed ? (t - tau)^3/T_speed^2 - (t - tau)^4/(2*T_speed^3) : t - tau - T_speed/2))"
+ROLLERS = [f"wheel_{k}" for k in range(len(rollers))]
+CASES["surrogate-train"] = {
+    "parameters": {"turn_p": 0, "psi_p": 0},
+    "motions": {"vessel_motion": {"type": "harmonic", "ramp": 0, "surge": None, "heave": None,
+                                  "pitch": [{"amplitude": "=psi_p", "period": 1e9, "phase_deg": 90}]},
+                "reel_turn": {"type": "expr", "value": "t < tau ? 0 : turn_p*min((t - tau)/tau, 1)",
+                              "rate": "t < tau ? 0 : (t < 2*tau ? turn_p/tau : 0)", "acceleration": "0"}},
+    "joints": {"reel_hinge": {"lock": False},
+               "+": [{"name": "reel_turn", "type": "prescribed", "joint": "reel_hinge", "motion": "reel_turn"}]},
+    "analysis": [{"type": "static", "load_steps": 5},
+                 {"type": "static", "time": "=tau", "load_steps": 4, "gravity_ramp": False},
+                 {"type": "static", "time": "=tau", "load_steps": 4, "gravity_ramp": False}],
+    "surrogate_training": {
+        "inputs": [{"name": "turn", "parameter": "turn_p", "min": -0.025, "max": 0.012},
+                   {"name": "pitch", "parameter": "psi_p", "min": -0.09, "max": 0.09}],
+        "outputs": [{"name": "torque", "channel": "reel_turn.reaction"}, {"name": "tension", "channel": "E.tension"}],
+        "samples": 100, "hidden": [16, 16], "seed": 1}}
+# F1 on the network: the reel alone on its hinge, braked, turned by the network's moment; the pipe,
+# the ramp and the wheel are gone. The network's turn input is the reel's turn less the pipe the
+# tensioner has drawn since the stretch over the winding radius (the turn that would leave the pipe
+# as stretched as after the static stages).
+SURROGATE = {
+    "assemblies": None,
+    "bodies": {"ramp": None},
+    "joints": {"ramp_hinge": None, "tensioner": None, "tensioner_drive": None},
+    "forces": dict({"ramp_strut": None}, **{r: None for r in ROLLERS}, **{"+": [
+        {"name": "E", "type": "surrogate", "network": "net.json",
+         "inputs": [{"joint": "reel_hinge", "quantity": "angle", "plus": f"-({TRAVEL})/{R_W}"},
+                    {"body": "vessel", "quantity": "pitch"}],
+         "loads": [{"output": "torque", "joint": "reel_hinge", "load": "torque", "factor": -1}]}]}),
+    "analysis": [{"type": "dynamic", "t_end": 60, "release": ["reel_hinge.lock"],
+                  "solver": {"type": "generalized_alpha", "dt": 0.005, "rho_inf": 0.8, "adaptive": True,
+                             "rtol": 1e-3, "atol": 1e-6, "max_step": 0.01, "newton_tolerance": 1e-4}}],
+    "output": {"channels": ["E.tension", "E.torque", "reel.angular_velocity", "reel_brake.torque", "reel_brake.speed",
+                            "vessel.position"], "sums": None}}
+# F1-surrogate ships (the issue's case); F2-F4 on the network validate it. They need net.json:
+# without it (a first run) the scene is written without them; train, then run this again:
+#   offdyn surrogate train models/reel/reel.json --case surrogate-train --out models/reel/net.json
+NET = os.path.join(os.path.dirname(os.path.abspath(__file__)), "net.json")
+SURROGATE_CASES = {name + "-surrogate": dict(SURROGATE, parameters=CASES[name]["parameters"]) for name in WAVES}
+
 def xz(p):
     return [round(p[0], 6), 0, round(p[1], 6)]
 
@@ -102,7 +149,7 @@ scene = {
     "brake_force": round(BRAKE, 1),
     "v_lay": 0.25, "T_speed": 10, "tau": 0.001,
     "stretch": STRETCH,
-    "k_wheel": 2e7, "c_wheel": 2e4, "k_strut": 5e7, "c_strut": 5e5
+    "k_wheel": 1e8, "c_wheel": 1e5, "k_strut": 5e7, "c_strut": 5e5
   },
   "planar": [0, 1, 0],
   "motions": {
@@ -150,15 +197,21 @@ scene = {
   "analysis": [
     {"type": "static", "load_steps": 5},
     {"type": "static", "time": "=tau", "load_steps": 4, "gravity_ramp": False},
-    {"type": "dynamic", "t_end": 30, "release": ["reel_hinge.lock"],
-     "solver": {"type": "generalized_alpha", "dt": 0.01, "rho_inf": 0.8, "newton_tolerance": 1e-4}}
+    {"type": "dynamic", "t_end": 60, "release": ["reel_hinge.lock"],
+     "solver": {"type": "generalized_alpha", "dt": 0.005, "rho_inf": 0.8, "adaptive": True, "rtol": 1e-3,
+                "atol": 1e-6, "max_step": 0.01, "newton_tolerance": 1e-4}}
   ],
   "output": {
     "dt": 0.05,
     "channels": ["E.tension", "reel.angular_velocity", "reel_brake.torque", "reel_brake.speed", "pipe.paid_out",
                  "pipe.guide_tension", "pipe.elements_out", "tensioner_drive.reaction", "ramp_hinge.reaction",
                  "ramp_strut.tension", "vessel.position"],
-    "sums": {"E.tension": ["tensioner_drive.reaction"]}
+    "sums": {"E.tension": ["tensioner_drive.reaction"]},
+    # Slack: U_E near zero; jerk: the reel arrested abruptly (a deceleration of 0.02 rad/s^2, 0.2 m/s^2
+    # at the winding radius); overload: U_E above the pipe's yield tension sigma_y A.
+    "events": [{"name": "slack", "channel": "E.tension", "below": 5e3, "clear": 20e3},
+               {"name": "jerk", "channel": "reel_brake.speed", "rate_below": -0.02},
+               {"name": "overload", "channel": "E.tension", "above": round(4.48e8 * EA / 2.1e11, -3)}]
   },
   "cases": CASES
 }
@@ -184,6 +237,10 @@ for it in range(8):
         break
     s0, u0, s1 = s1, u1, s1 + (T_NOMINAL - u1) * (s1 - s0) / (u1 - u0)
 scene["parameters"]["stretch"] = round(s1, 7)
+if os.path.exists(NET):
+    CASES.update(SURROGATE_CASES)
+else:
+    print(f"no {NET}: the scene is written without the -surrogate cases; train the network and run this again")
 json.dump(scene, open(OUT, "w"), indent=1)
 print(f"N = {N} free elements over {L_free:.3f} m, {len(rollers)} wheel rollers, wrap {math.degrees(wrap):.1f} deg, "
       f"T1 = {T1}, EA = {EA:.4g} N, stretch {s1:.6f} m for U_E = {u1:.1f} N")

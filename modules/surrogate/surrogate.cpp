@@ -33,6 +33,10 @@ struct Input {
   int body = 0;              // body sources
   std::shared_ptr<TimeExpression> expr;
   int angle_history = -1;    // Angle: offset of (angle over turns, raw angle, time) in the element's history
+  // The network sees scale * source + plus(t): e.g. the pipe paid out at the
+  // tensioner less the winding radius times the reel's turn (models/reel).
+  double scale = 1;
+  std::shared_ptr<TimeExpression> plus;
 };
 
 struct Load {
@@ -73,6 +77,9 @@ class Surrogate : public ForceElement {
     return h[0] + DrumLink::wrap(raw - h[1]);
   }
   double value(const Input& s, const EvalContext& ctx) const {
+    return s.scale * source(s, ctx) + (s.plus ? (*s.plus)(ctx.t) : 0.0);
+  }
+  double source(const Input& s, const EvalContext& ctx) const {
     const BodyKin& k = ctx.body(s.body);
     switch (s.kind) {
       case Source::Angle: return angle(s, ctx);
@@ -166,6 +173,7 @@ class Surrogate : public ForceElement {
       }
       case Source::Expr: break;
     }
+    for (int i = 0; i < d.n; ++i) d.K[i] *= s.scale, d.C[i] *= s.scale;
     return d;
   }
 
@@ -268,7 +276,7 @@ class Surrogate : public ForceElement {
     for (std::size_t i = 0; i < in.size(); ++i)
       if (in[i].kind == Source::Angle) {
         double* a = h + in[i].angle_history;
-        a[0] = x[i], a[1] = in[i].link.raw_angle(ctx), a[2] = ctx.t;
+        a[0] = angle(in[i], ctx), a[1] = in[i].link.raw_angle(ctx), a[2] = ctx.t;  // the angle, not scaled
       }
     // Static load steps pass through states that are not the result: only
     // the equilibrium counts there (warnings() looks at it).
@@ -345,6 +353,15 @@ bool read_input(const ParamReader& r, ModelBuilder& bld, const Mlp& net, std::si
     r.error("name", "the network's input " + std::to_string(i) + " has another name", "\"" + r.str("name") + "\"",
             "\"" + net.inputs[i] + "\" (inputs are taken in the order of net.json)");
     return false;
+  }
+  s.scale = r.number("scale");
+  if (r.has("plus")) {
+    s.plus = std::make_shared<TimeExpression>();
+    std::string err;
+    if (!s.plus->compile(r.str("plus"), bld.parameters(), err)) {
+      r.error("plus", err, "\"" + r.str("plus") + "\"", "an expression in t and the scene's parameters");
+      return false;
+    }
   }
   if (expr) {
     s.kind = Source::Expr;
@@ -475,7 +492,10 @@ void register_surrogate(Registry& reg) {
                  param("body", PType::BodyName, "a body: its origin's world coordinate or its ZYX angle"),
                  param("quantity", PType::Choice, "what is read").one_of({"angle", "speed", "x", "y", "z", "roll",
                                                                          "pitch", "yaw"}),
-                 param("expr", PType::String, "an expression in t and the scene's parameters")})
+                 param("expr", PType::String, "an expression in t and the scene's parameters"),
+                 param("scale", PType::Number, "the network sees scale * the source + plus").def(1.0),
+                 param("plus", PType::String, "an expression in t and the scene's parameters added to the scaled "
+                       "source (e.g. a paid-out length less radius times a joint's angle)")})
           .req(),
       param("loads", PType::ObjectList, "which outputs drive what: {\"output\", \"load\": torque, \"joint\"}, "
             "{\"output\", \"load\": force, \"body\", \"direction\", \"point\"}, {\"output\", \"load\": moment, "
