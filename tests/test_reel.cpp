@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "engine/system.hpp"
 #include "test_util.hpp"
@@ -64,17 +65,34 @@ TEST(Reel, StoredPipeLiesOnTheWindingCircle) {
 // about y: the pipe wound upwards over the top leaves at the right): the
 // pay-out is R alpha, and element j lets go at the first step end after
 // alpha passed (j + 1) Delta.
-TEST(Reel, ADrivenReelLetsItsElementsGoOneByOne) {
-  const std::string scene = R"J(, { "name": "turn", "type": "prescribed", "joint": "hinge", "motion": "spin" } )J";
-  std::string s = reel_scene(scene, "", R"({ "type": "dynamic", "t_end": 2, "solver": { "type": "generalized_alpha", "dt": 1e-3 } })");
-  s.insert(1, R"J( "motions": { "spin": { "type": "expr", "value": "t", "rate": "1", "acceleration": "0" } },)J");
-  auto m = test::compile_ok(s);
-  ASSERT_TRUE(m);
-  System sys(*m);
-  std::vector<double> y = sys.initial_state();
+// The reel scene with the reel driven at 1 rad/s for 2 s (generalized_alpha,
+// 1 ms), run through its stages; the failure message, if any.
+struct DrivenReel {
+  std::unique_ptr<Model> m;
+  std::unique_ptr<System> sys;
+  std::vector<double> y;
   double t = 0;
-  const std::string failure = test::run_stages(*m, sys, y, t);
-  ASSERT_EQ(failure, "");
+  std::string failure;
+  explicit DrivenReel(int stored) {
+    std::string s = reel_scene(R"J(, { "name": "turn", "type": "prescribed", "joint": "hinge", "motion": "spin" } )J", "",
+                               R"({ "type": "dynamic", "t_end": 2, "solver": { "type": "generalized_alpha", "dt": 1e-3 } })",
+                               stored);
+    s.insert(1, R"J( "motions": { "spin": { "type": "expr", "value": "t", "rate": "1", "acceleration": "0" } },)J");
+    m = test::compile_ok(s);
+    if (!m) return;
+    sys = std::make_unique<System>(*m);
+    y = sys->initial_state();
+    failure = test::run_stages(*m, *sys, y, t);
+  }
+};
+
+TEST(Reel, ADrivenReelLetsItsElementsGoOneByOne) {
+  DrivenReel r(40);
+  ASSERT_TRUE(r.m);
+  ASSERT_EQ(r.failure, "");
+  System& sys = *r.sys;
+  const std::vector<double>& y = r.y;
+  const double t = r.t;
   const double alpha = 2.0;
   EXPECT_NEAR(test::channel_value(sys, "pipe.paid_out", t, y)[0], alpha, 1e-9);
   EXPECT_EQ(test::channel_value(sys, "pipe.elements_out", t, y)[0], 20 + std::floor(alpha / kDelta));
@@ -87,15 +105,9 @@ TEST(Reel, ADrivenReelLetsItsElementsGoOneByOne) {
 }
 
 TEST(Reel, UnwindingPastTheStoredPipeStopsTheRun) {
-  const std::string scene = R"J(, { "name": "turn", "type": "prescribed", "joint": "hinge", "motion": "spin" } )J";
-  std::string s = reel_scene(scene, "", R"({ "type": "dynamic", "t_end": 2, "solver": { "type": "generalized_alpha", "dt": 1e-3 } })", 4);
-  s.insert(1, R"J( "motions": { "spin": { "type": "expr", "value": "t", "rate": "1", "acceleration": "0" } },)J");
-  auto m = test::compile_ok(s);
-  ASSERT_TRUE(m);
-  System sys(*m);
-  std::vector<double> y = sys.initial_state();
-  double t = 0;
-  const std::string failure = test::run_stages(*m, sys, y, t);
+  DrivenReel r(4);
+  ASSERT_TRUE(r.m);
+  const std::string& failure = r.failure;
   EXPECT_NE(failure.find("unwound its reel past the stored pipe"), std::string::npos) << failure;
   // 4 elements last to 4 Delta = 1.0026 rad, i.e. t = 1.0026 s at 1 rad/s: the
   // run stops at the first step end past it (1 ms steps).
