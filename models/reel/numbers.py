@@ -50,6 +50,8 @@ def dynamics(run, s, out):
     ue = [float(r["E.tension"]) for r in ts]
     w = [float(r["reel_brake.speed"]) for r in ts]
     out("U_E_max", max(ue) / 1e3)
+    late = [u for r, u in zip(ts, ue) if float(r["time"]) >= 20]  # after the laying speed's ramp and the waves' fade-in
+    out("U_E_mean20", sum(late) / len(late) / 1e3)
     out("U_E_min", min(ue) / 1e3)
     out("reel_speed_max", max(w))
     out("reel_speed_min", min(w))
